@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.16)
+project(cntdem VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CNTDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+# Kokkos: an installed one (Kokkos_ROOT / CMAKE_PREFIX_PATH), e.g. the 3.4.01
+# that scripts/setup.sh builds from Debian's trilinos source, or a 4.x.
+find_package(Kokkos REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json REQUIRED)
+find_package(tomlplusplus REQUIRED)
+message(STATUS "Kokkos ${Kokkos_VERSION}, devices: ${Kokkos_DEVICES}")
+
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE CNTDEM_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT CNTDEM_GIT_HASH)
+  set(CNTDEM_GIT_HASH "unknown")
+endif()
+
+# The paper's ring scene is compiled in, so `cntdem run` needs no file.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/ring.toml)
+file(READ ${CMAKE_SOURCE_DIR}/configs/ring.toml CNTDEM_RING_TOML)
+configure_file(${CMAKE_SOURCE_DIR}/src/scene/builtin_ring.hpp.in ${CMAKE_BINARY_DIR}/generated/builtin_ring.hpp @ONLY)
+
+# --- parameterisation (host only, no Kokkos) --------------------------------
+add_library(cntdem_params STATIC
+  src/params/quadrature.cpp
+  src/params/vdw_integrals.cpp
+  src/params/chirality.cpp
+  src/params/tube_params.cpp
+  src/params/params_report.cpp
+  src/params/fig3.cpp)
+target_include_directories(cntdem_params PUBLIC ${CMAKE_SOURCE_DIR}/src)
+
+# --- outputs -----------------------------------------------------------------
+add_library(cntdem_io STATIC
+  src/io/h5md_writer.cpp
+  src/io/xdmf_writer.cpp
+  src/io/lammps_dump.cpp
+  src/io/thermo_log.cpp)
+target_include_directories(cntdem_io PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
+target_link_libraries(cntdem_io PUBLIC ${HDF5_C_LIBRARIES})
+
+# --- scene, builders, analysis, pipeline and the per-backend run loops -------
+add_library(cntdem_core STATIC
+  src/scene/quantity.cpp
+  src/scene/scene_parser.cpp
+  src/scene/builtin_scenes.cpp
+  src/build/system_builder.cpp
+  src/analysis/ring_analysis.cpp
+  src/run/run_environment.cpp
+  src/run/kokkos_runtime.cpp
+  src/run/runner.cpp
+  src/run/backend_serial.cpp
+  src/run/backend_openmp.cpp)
+target_include_directories(cntdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/kernels
+                           ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(cntdem_core PUBLIC cntdem_params cntdem_io Kokkos::kokkos Eigen3::Eigen
+                      nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+target_compile_definitions(cntdem_core PUBLIC
+  CNTDEM_GIT_HASH="${CNTDEM_GIT_HASH}" CNTDEM_VERSION="${PROJECT_VERSION}"
+  CNTDEM_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools" CNTDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_options(cntdem_core PRIVATE -Wall -Wextra)
+
+add_executable(cntdem src/main.cpp)
+target_link_libraries(cntdem PRIVATE cntdem_core)
+
+if(CNTDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,89 @@
+#pragma once
+// Parallel-bond force law (Potyondy & Cundall 2004, as in PFC3D), incremental
+// formulation. A bond is an elastic disk at the contact plane carrying a normal
+// force, a shear force, a twisting moment and a bending moment. Each step the
+// stored vectors are first carried along with the contact frame (tilt of the
+// normal, mean spin about it), then incremented from the relative motion at
+// the contact during the last step.
+#include "vec3.hpp"
+
+namespace cntdem {
+
+// What a bond remembers between steps. Forces and moments act on end j
+// (end 1); end i receives the opposite force and moment.
+struct BondMemory {
+  Vec3<double> normal;        // unit normal i -> j at the last update
+  double normal_force = 0;    // along normal, positive = compression pushes j away
+  Vec3<double> shear_force;   // in the contact plane
+  double twist_moment = 0;    // about normal
+  Vec3<double> bend_moment;   // in the contact plane
+};
+
+struct BondStiffness {
+  double kn_area, ks_area, ks_polar, kn_bend;  // kn*A, ks*A, ks*J, kn*Ib
+};
+
+// Relative kinematics of the two ends at the current positions, with the
+// velocities of the last position update (leapfrog half step).
+struct BondKinematics {
+  Vec3<double> xi, xj, vi, vj, wi, wj;
+};
+
+struct ParallelBondIncremental {
+  // Advances the bond memory by one step of length dt and returns it.
+  KOKKOS_INLINE_FUNCTION static BondMemory update(const BondMemory& old, const BondKinematics& k,
+                                                  const BondStiffness& s, double dt) {
+    BondMemory m = old;
+    const Vec3<double> d = k.xj - k.xi;
+    const double len = norm(d);
+    const Vec3<double> n = d * (1.0 / len);
+
+    // Carry the stored in-plane vectors with the contact frame: tilt from the
+    // old normal to the new one, then the mean spin of the two ends about it.
+    const Vec3<double> axis = cross(old.normal, n);
+    const double s_ang = norm(axis);
+    if (s_ang > 1e-14) {
+      const double ang = math::atan2(s_ang, dot(old.normal, n));
+      const Vec3<double> kaxis = axis * (1.0 / s_ang);
+      m.shear_force = rotate_about(m.shear_force, kaxis, ang);
+      m.bend_moment = rotate_about(m.bend_moment, kaxis, ang);
+    }
+    const double spin = 0.5 * dot(k.wi + k.wj, n) * dt;
+    m.shear_force = rotate_about(m.shear_force, n, spin);
+    m.bend_moment = rotate_about(m.bend_moment, n, spin);
+    // Keep them exactly in the plane (round-off would otherwise accumulate).
+    m.shear_force -= n * dot(m.shear_force, n);
+    m.bend_moment -= n * dot(m.bend_moment, n);
+    m.normal = n;
+
+    // Relative velocity of j with respect to i at the contact point (the
+    // midpoint: all elements of a tube are identical spheres).
+    const Vec3<double> xc = (k.xi + k.xj) * 0.5;
+    const Vec3<double> vc = (k.vj + cross(k.wj, xc - k.xj)) - (k.vi + cross(k.wi, xc - k.xi));
+    const double dun = dot(vc, n) * dt;
+    const Vec3<double> dus = (vc - n * dot(vc, n)) * dt;
+    const Vec3<double> dth = (k.wj - k.wi) * dt;
+    const double dthn = dot(dth, n);
+    const Vec3<double> dths = dth - n * dthn;
+
+    m.normal_force -= s.kn_area * dun;
+    m.shear_force -= dus * s.ks_area;
+    m.twist_moment -= s.ks_polar * dthn;
+    m.bend_moment -= dths * s.kn_bend;
+    return m;
+  }
+
+  KOKKOS_INLINE_FUNCTION static Vec3<double> force_on_j(const BondMemory& m) {
+    return m.normal * m.normal_force + m.shear_force;
+  }
+  KOKKOS_INLINE_FUNCTION static Vec3<double> moment_on_j(const BondMemory& m) {
+    return m.normal * m.twist_moment + m.bend_moment;
+  }
+  // Elastic energy stored in the bond springs.
+  KOKKOS_INLINE_FUNCTION static double energy(const BondMemory& m, const BondStiffness& s) {
+    return 0.5 * (m.normal_force * m.normal_force / s.kn_area + dot(m.shear_force, m.shear_force) / s.ks_area +
+                  m.twist_moment * m.twist_moment / s.ks_polar + dot(m.bend_moment, m.bend_moment) / s.kn_bend);
+  }
+};
+
+}  // namespace cntdem

@@ -1,0 +1,62 @@
+#pragma once
+// Element, bond and drive state as structure-of-arrays Kokkos Views in the
+// memory space of the execution space the simulation runs on.
+#include <Kokkos_Core.hpp>
+
+namespace cntdem {
+
+// Bit masks of kinematically driven degrees of freedom (velocity is set by a
+// constraint or drive, not integrated from forces).
+enum DofBits : int { kDofX = 1, kDofY = 2, kDofZ = 4, kDofRx = 8, kDofRy = 16, kDofRz = 32, kDofAll = 63 };
+
+template <class ExecSpace>
+struct SystemState {
+  using exec_space = ExecSpace;
+  using mem_space = typename ExecSpace::memory_space;
+  using Vec = Kokkos::View<double* [3], mem_space>;
+  using Quat = Kokkos::View<double* [4], mem_space>;
+  using Scalar = Kokkos::View<double*, mem_space>;
+  using Int = Kokkos::View<int*, mem_space>;
+
+  int n = 0;        // elements
+  int n_bonds = 0;  // parallel bonds
+
+  // element state
+  Vec x, v, omega, force, torque;
+  Quat q;
+  Scalar mass, inertia, radius;
+  Int tube, index, dof_mask;
+
+  // bonds: ends (i = end 0, j = end 1) and per-bond stiffnesses
+  Kokkos::View<int* [2], mem_space> bond_ends;
+  Kokkos::View<double* [4], mem_space> bond_stiffness;  // kn*A, ks*A, ks*J, kn*Ib
+  // element -> bond incidence (CSR); entry = 2*bond + end
+  Int incidence_offsets, incidence;
+};
+
+template <class ExecSpace>
+SystemState<ExecSpace> allocate_state(int n, int n_bonds) {
+  SystemState<ExecSpace> s;
+  s.n = n;
+  s.n_bonds = n_bonds;
+  using S = SystemState<ExecSpace>;
+  s.x = typename S::Vec("cntdem::x", n);
+  s.v = typename S::Vec("cntdem::v", n);
+  s.omega = typename S::Vec("cntdem::omega", n);
+  s.force = typename S::Vec("cntdem::force", n);
+  s.torque = typename S::Vec("cntdem::torque", n);
+  s.q = typename S::Quat("cntdem::q", n);
+  s.mass = typename S::Scalar("cntdem::mass", n);
+  s.inertia = typename S::Scalar("cntdem::inertia", n);
+  s.radius = typename S::Scalar("cntdem::radius", n);
+  s.tube = typename S::Int("cntdem::tube", n);
+  s.index = typename S::Int("cntdem::index", n);
+  s.dof_mask = typename S::Int("cntdem::dof_mask", n);
+  s.bond_ends = Kokkos::View<int* [2], typename S::mem_space>("cntdem::bond_ends", n_bonds);
+  s.bond_stiffness = Kokkos::View<double* [4], typename S::mem_space>("cntdem::bond_stiffness", n_bonds);
+  s.incidence_offsets = typename S::Int("cntdem::incidence_offsets", n + 1);
+  s.incidence = typename S::Int("cntdem::incidence", 2 * n_bonds);
+  return s;
+}
+
+}  // namespace cntdem

@@ -1,0 +1,38 @@
+#pragma once
+// The system as built on the host (geometry, bonds, per-tube parameters),
+// before it is copied into the execution space's Views.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "params/tube_params.hpp"
+#include "scene/scene.hpp"
+
+namespace cntdem {
+
+struct TubeLayout {
+  std::string name;
+  int first = 0, count = 0;     // element id range
+  int type = 0;                 // index into HostSystem::types
+  Vector3 center{}, direction{};
+  std::array<double, 4> frame{1, 0, 0, 0};  // quaternion (w,x,y,z) taking body x to the tube axis
+};
+
+struct HostSystem {
+  int n = 0;
+  std::vector<double> x, v, omega;      // n*3
+  std::vector<double> q;                // n*4 (w,x,y,z)
+  std::vector<double> mass, inertia, radius, tube_radius;
+  std::vector<int> tube, index;
+  std::vector<std::array<int, 2>> bonds;
+  std::vector<int> bond_tube;
+  std::vector<TubeParams> types;
+  std::vector<TubeLayout> tubes;
+};
+
+// Straight tubes as the scene describes them, bonded along each chain.
+HostSystem build_system(const Scene& scene);
+// The parameters of a tube spec (preset or walls).
+TubeParams tube_params_for(const TubeSpec& t);
+
+}  // namespace cntdem

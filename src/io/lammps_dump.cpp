@@ -1,0 +1,39 @@
+#include "io/lammps_dump.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace cntdem::io {
+
+LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
+    : path_(path), id_(data.id), tube_(data.tube), radius_(data.radius), lo_(data.box_lo),
+      hi_(data.box_hi) {
+  if (id_.size() != data.n || tube_.size() != data.n || radius_.size() != data.n)
+    throw std::invalid_argument("LammpsDump: StaticData arrays do not have n entries");
+  file_.reset(std::fopen(path.c_str(), "w"));
+  if (!file_) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
+}
+
+void LammpsDump::write_frame(const Frame& f) {
+  if (!f.position || !f.velocity || !f.orientation)
+    throw std::invalid_argument("LammpsDump: Frame.position, velocity and orientation must be set");
+  std::FILE* out = file_.get();
+  std::fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS ff ff ff\n",
+               f.step, id_.size());
+  for (int k = 0; k < 3; ++k) std::fprintf(out, "%.10g %.10g\n", lo_[k], hi_[k]);
+  std::fputs("ITEM: ATOMS id type mol x y z vx vy vz quatw quati quatj quatk radius\n", out);
+  for (std::size_t i = 0; i < id_.size(); ++i) {
+    const double* x = f.position + 3 * i;
+    const double* v = f.velocity + 3 * i;
+    const double* q = f.orientation + 4 * i;
+    std::fprintf(out,
+                 "%ld %d %d %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g\n",
+                 id_[i], tube_[i] + 1, tube_[i] + 1, x[0], x[1], x[2], v[0], v[1], v[2], q[0], q[1],
+                 q[2], q[3], radius_[i]);
+  }
+  if (std::fflush(out) != 0 || std::ferror(out))
+    throw std::runtime_error(path_ + ": cannot write frame: " + std::strerror(errno));
+}
+
+} // namespace cntdem::io

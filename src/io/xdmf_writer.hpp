@@ -1,0 +1,41 @@
+// XDMF "Temporal" collection that lets ParaView read the H5MD trajectory
+// written by H5mdWriter: one Grid per frame, a Polyvertex of the n elements,
+// geometry and per-frame attributes as hyperslabs of the H5MD value datasets.
+//
+// Written as XDMF 2: open it in ParaView with "XDMF Reader" (checked with
+// ParaView 5.11). ParaView's "Xdmf3 Reader S/T" read HyperSlab data items as
+// empty grids, and the Xdmf3-only hyperslab syntax breaks the XDMF 2 reader.
+// For glyphs: orient by 'axis' (the tube direction), scale by 'tube_radius'.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace cntdem::io {
+
+class XdmfWriter {
+public:
+  // h5_filename is written as given and resolved by readers relative to the
+  // directory of xdmf_path, so pass the bare file name of the .h5 beside it.
+  // Writes an empty collection at once, so an unwritable path throws here.
+  XdmfWriter(const std::string& xdmf_path, const std::string& h5_filename, std::size_t n);
+
+  // Records that the H5MD file now holds one more frame and rewrites the
+  // whole file (temp file, then rename) so that it is always valid. Each
+  // frame adds about 2.3 kB to the file, so a rewrite grows with the run
+  // (about 10 ms per call at 1000 frames here).
+  void add_frame(long step, double time);
+
+  std::size_t frames() const { return frames_; }
+
+private:
+  void rewrite() const;
+
+  std::string path_;
+  std::string source_; // "<h5 file>:/particles/tubes/"
+  std::string n_;
+  std::size_t frames_ = 0;
+  std::string grids_; // the frames' Grid elements, built once each
+};
+
+} // namespace cntdem::io

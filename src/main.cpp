@@ -1,0 +1,225 @@
+// cntdem command line: run scenes, print tube parameters, make Fig. 3.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "params/fig3.hpp"
+#include "params/params_report.hpp"
+#include "params/tube_params.hpp"
+#include "run/kokkos_runtime.hpp"
+#include "run/runner.hpp"
+#include "scene/scene.hpp"
+
+#ifndef CNTDEM_TOOLS_DIR
+#define CNTDEM_TOOLS_DIR "tools"
+#endif
+
+using namespace cntdem;
+
+namespace {
+
+const char* kUsage =
+    "cntdem - distinct-element simulation of carbon nanotube systems\n"
+    "\n"
+    "usage: cntdem <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  run [SCENE.toml]   run a scene (no argument: the paper's ring, Fig. 2)\n"
+    "  params             print every derived parameter of a tube (Tables 1-3)\n"
+    "  fig3               write the data and picture of the paper's Fig. 3\n"
+    "  backends           list the backends compiled into this binary\n"
+    "\n"
+    "'cntdem <command> --help' describes each command's options.\n";
+
+const char* kRunUsage =
+    "usage: cntdem run [SCENE.toml] [options]\n"
+    "\n"
+    "Runs a scene file (see configs/ and the README for the format). Without a\n"
+    "scene it runs the built-in paper ring (configs/ring.toml).\n"
+    "\n"
+    "options:\n"
+    "  --backend B    serial | openmp | cuda (default: the best CPU backend)\n"
+    "  --threads N    host threads for the openmp backend (default: all cores)\n"
+    "  --out DIR      output folder (default: out/<scene name>)\n"
+    "  --quiet        no progress lines\n"
+    "  --no-plots     skip the PNG pictures (tools/plot_run.py)\n"
+    "\n"
+    "outputs in DIR: trajectory.h5 (H5MD 1.1), trajectory.xdmf (ParaView),\n"
+    "trajectory.dump (LAMMPS dump for OVITO), thermo.log, run.json (run record),\n"
+    "scene.toml (the scene as run), energy_history.png, configuration.png\n";
+
+const char* kParamsUsage =
+    "usage: cntdem params [--preset NAME | --walls \"n,m n,m ...\"] [--cells N]\n"
+    "\n"
+    "Prints the element, parallel-bond and vdW parameters derived from the\n"
+    "inputs, with units. Default: --preset paper-mwcnt (the paper's Tables 1-3).\n"
+    "  --preset NAME   a tube preset (paper-mwcnt)\n"
+    "  --walls LIST    wall chiralities, inner to outer, e.g. \"5,5 10,10 15,15\"\n"
+    "                  (moduli from shell theory)\n"
+    "  --cells N       translational cells per element (default 2)\n";
+
+const char* kFig3Usage =
+    "usage: cntdem fig3 [--out DIR]\n"
+    "\n"
+    "Writes DIR/fig3.csv (V(D) by Eq. 2, numerical integration, and Eq. 1 for three\n"
+    "tube radii) and DIR/fig3.png. Default DIR: out/fig3\n";
+
+[[noreturn]] void usage_error(const std::string& msg, const char* usage) {
+  std::cerr << "cntdem: " << msg << "\n\n" << usage;
+  std::exit(2);
+}
+
+bool wants_help(const std::vector<std::string>& a) {
+  for (const auto& s : a)
+    if (s == "--help" || s == "-h") return true;
+  return false;
+}
+
+int cmd_run(const std::vector<std::string>& args) {
+  if (wants_help(args)) {
+    std::cout << kRunUsage;
+    return 0;
+  }
+  RunOptions opts;
+  std::string scene_path, out;
+  int threads = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) usage_error(a + " needs a value", kRunUsage);
+      return args[++i];
+    };
+    if (a == "--backend") opts.backend = value();
+    else if (a == "--threads") {
+      const std::string v = value();
+      char* end = nullptr;
+      const long t = std::strtol(v.c_str(), &end, 10);
+      if (*end || t < 1 || t > 4096) usage_error("--threads must be an integer in [1, 4096], got '" + v + "'", kRunUsage);
+      threads = static_cast<int>(t);
+    } else if (a == "--out") out = value();
+    else if (a == "--quiet") opts.quiet = true;
+    else if (a == "--no-plots") opts.plots = false;
+    else if (!a.empty() && a[0] == '-') usage_error("unknown option " + a, kRunUsage);
+    else if (scene_path.empty()) scene_path = a;
+    else usage_error("more than one scene given", kRunUsage);
+  }
+  try {
+    resolve_backend(opts.backend);
+    const Scene scene = scene_path.empty() ? builtin_ring_scene() : load_scene_file(scene_path);
+    opts.out_dir = out.empty() ? "out/" + scene.name : out;
+    initialize_kokkos(threads);
+    int rc = 0;
+    try {
+      const auto rec = run_scene(scene, opts);
+      if (!opts.quiet) {
+        std::cout << "\nrun record: " << opts.out_dir << "/run.json\n";
+        std::cout << "element-steps/s: " << rec.value("element_steps_per_s", 0.0) << " on " << rec["backend"].get<std::string>()
+                  << " (" << rec["threads"] << " threads), wall " << rec.value("wall_time_s", 0.0) << " s\n";
+        if (rec.contains("analysis")) std::cout << "analysis: " << rec["analysis"].dump(2) << "\n";
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "cntdem: run failed: " << e.what() << "\n(outputs so far are in " << opts.out_dir << ")\n";
+      rc = 1;
+    }
+    finalize_kokkos();
+    return rc;
+  } catch (const std::exception& e) {
+    std::cerr << "cntdem: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int cmd_params(const std::vector<std::string>& args) {
+  if (wants_help(args)) {
+    std::cout << kParamsUsage;
+    return 0;
+  }
+  std::string preset = "paper-mwcnt", walls;
+  int cells = 2;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) usage_error(args[i] + " needs a value", kParamsUsage);
+      return args[++i];
+    };
+    if (args[i] == "--preset") preset = value();
+    else if (args[i] == "--walls") walls = value();
+    else if (args[i] == "--cells") {
+      const std::string v = value();
+      char* end = nullptr;
+      cells = static_cast<int>(std::strtol(v.c_str(), &end, 10));
+      if (*end || cells < 1 || cells > 64) usage_error("--cells must be an integer in [1, 64]", kParamsUsage);
+    } else usage_error("unknown option " + args[i], kParamsUsage);
+  }
+  try {
+    TubeParams p;
+    if (!walls.empty()) {
+      std::vector<std::pair<int, int>> w;
+      std::istringstream in(walls);
+      std::string tok;
+      while (in >> tok) {
+        int n = 0, m = 0;
+        char comma = 0;
+        std::istringstream t(tok);
+        if (!(t >> n >> comma >> m) || comma != ',')
+          usage_error("--walls expects chiralities like \"5,5 10,10\", got '" + tok + "'", kParamsUsage);
+        w.emplace_back(n, m);
+      }
+      p = tube_from_walls(w, cells, ModuliSource::ShellTheory);
+    } else {
+      p = tube_preset(preset);
+    }
+    std::cout << params_report(p);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "cntdem params: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int cmd_fig3(const std::vector<std::string>& args) {
+  if (wants_help(args)) {
+    std::cout << kFig3Usage;
+    return 0;
+  }
+  std::string dir = "out/fig3";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) dir = args[++i];
+    else usage_error("unknown option " + args[i], kFig3Usage);
+  }
+  try {
+    std::filesystem::create_directories(dir);
+    write_fig3_csv(dir + "/fig3.csv");
+    std::cout << "wrote " << dir << "/fig3.csv\n";
+    const std::string cmd = std::string("/usr/bin/python3 '") + CNTDEM_TOOLS_DIR + "/plot_fig3.py' '" + dir + "/fig3.csv' '" +
+                            dir + "/fig3.png'";
+    if (std::system(cmd.c_str()) != 0) std::cerr << "warning: plotting failed (" << cmd << ")\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "cntdem fig3: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << kUsage;
+    return args.empty() ? 2 : 0;
+  }
+  const std::string cmd = args[0];
+  args.erase(args.begin());
+  if (cmd == "run") return cmd_run(args);
+  if (cmd == "params") return cmd_params(args);
+  if (cmd == "fig3") return cmd_fig3(args);
+  if (cmd == "backends") {
+    for (const auto& b : available_backends()) std::cout << b << "\n";
+    return 0;
+  }
+  usage_error("unknown command '" + cmd + "'", kUsage);
+}

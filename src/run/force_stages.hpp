@@ -1,0 +1,61 @@
+#pragma once
+// The force effects a scene can ask for, as pipeline stages: each owns its
+// kernels and state, has a label, and is built only when the scene lists it.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bond_forces.hpp"
+#include "neighbor_list.hpp"
+#include "run/kernel_timers.hpp"
+#include "vdw_nearest.hpp"
+
+namespace cntdem {
+
+template <class ExecSpace>
+class ForceStage {
+ public:
+  virtual ~ForceStage() = default;
+  virtual std::string label() const = 0;
+  // dt_increment: the time over which the current velocities moved the system
+  // (0 on the first evaluation).
+  virtual void compute(const SystemState<ExecSpace>& s, double dt_increment, KernelTimers& timers) = 0;
+  virtual double energy() const = 0;
+};
+
+template <class ExecSpace>
+class BondStage final : public ForceStage<ExecSpace> {
+ public:
+  explicit BondStage(const SystemState<ExecSpace>& s) : bonds_(s) {}
+  std::string label() const override { return "bonds"; }
+  void compute(const SystemState<ExecSpace>& s, double dt, KernelTimers& timers) override {
+    timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, dt); });
+    timers.time("bonds::gather", [&] { bonds_.gather(s); });
+  }
+  double energy() const override { return bonds_.energy(); }
+
+ private:
+  BondForces<ExecSpace> bonds_;
+};
+
+template <class ExecSpace>
+class VdwStage final : public ForceStage<ExecSpace> {
+ public:
+  VdwStage(const SystemState<ExecSpace>& s, const VdwEq1& law, NeighborParams np) : nlist_(s, np), vdw_(s, law) {}
+  std::string label() const override { return "vdw"; }
+  void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
+    if (nlist_.needs_rebuild(s)) timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
+    timers.time("vdw::nearest_choose", [&] { vdw_.choose(s, nlist_); });
+    timers.time("vdw::nearest_gather", [&] { vdw_.gather(s, nlist_); });
+  }
+  double energy() const override { return vdw_.energy(); }
+  void check() const { vdw_.check_overflow(); }
+  const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
+  const VdwNearest<ExecSpace>& pairs() const { return vdw_; }
+
+ private:
+  NeighborList<ExecSpace> nlist_;
+  VdwNearest<ExecSpace> vdw_;
+};
+
+}  // namespace cntdem

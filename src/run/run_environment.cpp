@@ -1,0 +1,33 @@
+#include "run/run_environment.hpp"
+
+#include <chrono>
+#include <ctime>
+#include <fstream>
+
+#ifndef CNTDEM_GIT_HASH
+#define CNTDEM_GIT_HASH "unknown"
+#endif
+#ifndef CNTDEM_VERSION
+#define CNTDEM_VERSION "0.0.0"
+#endif
+
+namespace cntdem {
+std::string git_hash() { return CNTDEM_GIT_HASH; }
+std::string program_version() { return CNTDEM_VERSION; }
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) {
+      const auto p = line.find(':');
+      return p == std::string::npos ? line : line.substr(p + 2);
+    }
+  return "unknown CPU";
+}
+std::string now_iso8601() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+}  // namespace cntdem

@@ -1,0 +1,28 @@
+#pragma once
+// Runs a scene end to end on a chosen backend: protocol stages, outputs
+// (H5MD + XDMF, LAMMPS dump, thermo log, JSON run record, pictures), analysis.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "scene/scene.hpp"
+
+namespace cntdem {
+
+struct RunOptions {
+  std::string out_dir = "out";
+  std::string backend = "default";  // serial | openmp | cuda | default (the best compiled in)
+  bool quiet = false;
+  bool plots = true;                // run tools/plot_run.py after the run
+  bool outputs = true;              // write files at all (tests may turn them off)
+};
+
+// Backends compiled into this binary, best first.
+std::vector<std::string> available_backends();
+// Throws std::invalid_argument for an unknown or not compiled-in backend.
+std::string resolve_backend(const std::string& requested);
+
+// Runs the scene; returns the run record (also written to out_dir/run.json).
+// Throws on bad input or a failed run, after writing what it had.
+nlohmann::json run_scene(const Scene& scene, const RunOptions& opts);
+
+}  // namespace cntdem

@@ -1,0 +1,276 @@
+#pragma once
+// The run loop on one execution space, with its outputs. Included by the
+// per-backend translation units; the physics does not depend on the backend.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "analysis/ring_analysis.hpp"
+#include "io/frame.hpp"
+#include "io/h5md_writer.hpp"
+#include "io/lammps_dump.hpp"
+#include "io/thermo_log.hpp"
+#include "io/xdmf_writer.hpp"
+#include "run/run_environment.hpp"
+#include "run/runner.hpp"
+#include "run/simulation.hpp"
+
+namespace cntdem {
+
+namespace fs = std::filesystem;
+
+// Creates the output folder and proves it writable before any work is done.
+inline void prepare_out_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("output folder '" + dir + "': cannot create it: " + ec.message());
+  const std::string probe = dir + "/.cntdem_write_test";
+  {
+    std::ofstream f(probe);
+    if (!f) throw std::runtime_error("output folder '" + dir + "': not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+// Everything written during a run; each writer flushes as it goes so an
+// interrupted run leaves readable files.
+struct RunOutputs {
+  io::StaticData statics;
+  std::unique_ptr<io::H5mdWriter> h5;
+  std::unique_ptr<io::XdmfWriter> xdmf;
+  std::unique_ptr<io::LammpsDump> dump;
+  std::unique_ptr<io::ThermoLog> thermo;
+};
+
+inline nlohmann::json thermo_json(const Thermo& t) {
+  return {{"step", t.step},
+          {"time_ps", t.time},
+          {"bond_energy_eV", t.bond_energy},
+          {"vdw_energy_eV", t.vdw_energy},
+          {"kinetic_energy_eV", t.kinetic()},
+          {"total_energy_eV", t.total()},
+          {"max_residual_force_eV_per_A", t.obs.max_residual_force},
+          {"rms_residual_force_eV_per_A", t.obs.rms_residual_force},
+          {"max_residual_torque_eV", t.obs.max_residual_torque}};
+}
+
+template <class ExecSpace>
+nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::string& backend) {
+  using clock = std::chrono::steady_clock;
+  const auto t_start = clock::now();
+  const HostSystem host = build_system(scene);
+  Simulation<ExecSpace> sim(scene, host);
+
+  nlohmann::json rec;
+  rec["program"] = {{"name", "cntdem"}, {"version", program_version()}, {"git_hash", git_hash()}};
+  rec["started"] = now_iso8601();
+  rec["scene"] = {{"name", scene.name}, {"source", scene.source}};
+  rec["backend"] = backend;
+  rec["threads"] = ExecSpace().concurrency();
+  rec["device"] = cpu_model();
+  rec["elements"] = host.n;
+  rec["bonds"] = host.bonds.size();
+  rec["dt_ps"] = sim.dt();
+  rec["dt_critical_ps"] = critical_time_step(host, scene);
+  rec["pipeline"] = sim.pipeline();
+  rec["status"] = "running";
+
+  long total_steps = 0;
+  for (const auto& st : scene.stages) total_steps += st.steps;
+  const long frame_every = scene.output.frame_every > 0 ? scene.output.frame_every : std::max(1L, total_steps / 40);
+  const long thermo_every = scene.output.thermo_every > 0 ? scene.output.thermo_every : std::max(1L, total_steps / 200);
+  // health and stop checks more often than thermo lines on long runs
+  const long check_every = std::min(thermo_every, 100L);
+
+  RunOutputs out;
+  const std::string dir = opts.out_dir;
+  auto write_record = [&]() {
+    if (!opts.outputs) return;
+    const std::string tmp = dir + "/run.json.tmp";
+    std::ofstream f(tmp);
+    f << rec.dump(2) << "\n";
+    f.close();
+    fs::rename(tmp, dir + "/run.json");
+  };
+
+  if (opts.outputs) {
+    prepare_out_dir(dir);
+    {
+      std::ofstream f(dir + "/scene.toml");
+      f << scene.text;
+    }
+    auto& st = out.statics;
+    st.n = host.n;
+    st.id.resize(host.n);
+    for (int i = 0; i < host.n; ++i) st.id[i] = i;
+    st.tube = host.tube;
+    st.radius = host.radius;
+    st.tube_radius = host.tube_radius;
+    for (const auto& b : host.bonds) st.bonds.push_back({b[0], b[1]});
+    st.scene_text = scene.text;
+    st.scene_name = scene.name;
+    st.program_version = program_version();
+    st.git_hash = git_hash();
+    for (int d = 0; d < 3; ++d) {
+      st.box_lo[d] = 1e300;
+      st.box_hi[d] = -1e300;
+    }
+    for (int i = 0; i < host.n; ++i)
+      for (int d = 0; d < 3; ++d) {
+        st.box_lo[d] = std::min(st.box_lo[d], host.x[3 * i + d] - host.radius[i]);
+        st.box_hi[d] = std::max(st.box_hi[d], host.x[3 * i + d] + host.radius[i]);
+      }
+    if (scene.output.h5md) {
+      out.h5 = std::make_unique<io::H5mdWriter>(dir + "/trajectory.h5", st);
+      out.xdmf = std::make_unique<io::XdmfWriter>(dir + "/trajectory.xdmf", "trajectory.h5", host.n);
+    }
+    if (scene.output.dump) out.dump = std::make_unique<io::LammpsDump>(dir + "/trajectory.dump", st);
+    out.thermo = std::make_unique<io::ThermoLog>(
+        dir + "/thermo.log",
+        std::vector<std::string>{"time[ps]", "E_bond[eV]", "E_vdw[eV]", "E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]",
+                                 "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"});
+    write_record();
+  }
+
+  auto write_frame = [&]() {
+    if (!out.h5 && !out.dump) return;
+    const HostState hs = sim.download();
+    io::Frame fr;
+    fr.step = sim.step_count();
+    fr.time = sim.time();
+    fr.position = hs.x.data();
+    fr.velocity = hs.v.data();
+    fr.orientation = hs.q.data();
+    fr.angular_velocity = hs.omega.data();
+    fr.force = hs.force.data();
+    if (out.h5) {
+      out.h5->write_frame(fr);
+      out.xdmf->add_frame(fr.step, fr.time);
+    }
+    if (out.dump) out.dump->write_frame(fr);
+  };
+  auto record_thermo = [&](const Thermo& t) {
+    if (out.thermo)
+      out.thermo->write(t.step, {t.time, t.bond_energy, t.vdw_energy, t.obs.kinetic_translational,
+                                 t.obs.kinetic_rotational, t.total(), t.obs.max_residual_force,
+                                 t.obs.rms_residual_force, t.obs.max_residual_torque});
+    if (out.h5)
+      out.h5->write_observables(t.step, t.time,
+                                {{"bond_energy", t.bond_energy},
+                                 {"vdw_energy", t.vdw_energy},
+                                 {"kinetic_energy", t.kinetic()},
+                                 {"total_energy", t.total()},
+                                 {"max_residual_force", t.obs.max_residual_force}},
+                                {"eV", "eV", "eV", "eV", "eV Angstrom-1"});
+  };
+
+  auto last_print = clock::now() - std::chrono::hours(1);
+  auto progress = [&](const Thermo& t, const std::string& stage, bool force_print) {
+    if (opts.quiet) return;
+    const auto now = clock::now();
+    if (!force_print && now - last_print < std::chrono::seconds(2)) return;
+    last_print = now;
+    const double el = std::chrono::duration<double>(now - t_start).count();
+    const double frac = static_cast<double>(t.step) / std::max(1L, total_steps);
+    const double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+    std::printf("[%-8s] step %9ld/%ld  t=%10.2f ps  E_bond=%12.5e  E_vdw=%12.5e  E_kin=%11.4e eV  Fmax=%9.3e eV/A  "
+                "elapsed %5.0fs  ETA<=%5.0fs\n",
+                stage.c_str(), t.step, total_steps, t.time, t.bond_energy, t.vdw_energy, t.kinetic(),
+                t.obs.max_residual_force, el, eta);
+    std::fflush(stdout);
+  };
+
+  nlohmann::json stages = nlohmann::json::array();
+  Thermo last;
+  try {
+    for (const auto& st : scene.stages) {
+      sim.begin_stage(st);
+      const long start = sim.step_count();
+      std::string why = "steps";
+      for (long k = 0; k < st.steps; ++k) {
+        sim.compute_forces();
+        const long step = sim.step_count();
+        const bool check = (step % check_every == 0) || k == 0;
+        if (step % frame_every == 0) write_frame();
+        if (check) {
+          sim.check_health();
+          last = sim.thermo();
+          if (step % thermo_every == 0 || k == 0) record_thermo(last);
+          progress(last, st.name, k == 0);
+          if (st.until_max_force > 0 && k >= st.min_steps && last.residual() < st.until_max_force &&
+              last.obs.free_elements > 0) {
+            why = "until_max_force";
+            break;
+          }
+        }
+        sim.advance();
+      }
+      stages.push_back({{"name", st.name}, {"steps", sim.step_count() - start}, {"ended_by", why}});
+    }
+    // Final state: forces at the final positions (a no-op when the loop
+    // stopped right after computing them), a last frame and thermo line.
+    sim.compute_forces();
+    sim.check_health();
+    last = sim.thermo();
+    record_thermo(last);
+    write_frame();
+    progress(last, "done", true);
+  } catch (const std::exception& e) {
+    rec["status"] = std::string("failed: ") + e.what();
+    rec["stages"] = stages;
+    rec["failed_at_step"] = sim.step_count();
+    if (auto* nf = dynamic_cast<const NonFiniteError*>(&e)) rec["failed_element"] = nf->element();
+    write_record();
+    throw;
+  }
+  const double wall = std::chrono::duration<double>(clock::now() - t_start).count();
+
+  rec["stages"] = stages;
+  rec["steps"] = sim.step_count();
+  rec["simulated_time_ps"] = sim.time();
+  rec["wall_time_s"] = wall;
+  const double loop = sim.timers().total();
+  rec["kernel_time_s"] = loop;
+  rec["element_steps_per_s"] = loop > 0 ? static_cast<double>(host.n) * sim.step_count() / loop : 0.0;
+  nlohmann::json kernels = nlohmann::json::object();
+  for (const auto& [label, e] : sim.timers().entries())
+    kernels[label] = {{"seconds", e.seconds}, {"calls", e.calls}, {"share", loop > 0 ? e.seconds / loop : 0.0}};
+  rec["kernels"] = kernels;
+  if (sim.vdw()) rec["neighbor_list"] = {{"builds", sim.vdw()->neighbors().builds()}, {"pairs", sim.vdw()->neighbors().pairs()}};
+  rec["final"] = thermo_json(last);
+
+  const HostState hs = sim.download();
+  if (scene.analysis == "ring") {
+    const TubeLayout& t = host.tubes.at(0);
+    const RingAnalysis r = analyze_ring(hs.x, t.first, t.count, host.types.at(t.type).spacing, hs.vdw_choice_count);
+    rec["analysis"] = {{"type", "ring"},
+                       {"closed", r.closed},
+                       {"radius_nm", r.radius / 10},
+                       {"curvature_per_nm", r.curvature * 10},
+                       {"max_local_curvature_per_nm", r.max_local_curvature * 10},
+                       {"overlap_length_nm", r.overlap_length / 10},
+                       {"contact_elements", r.elements_in_contact},
+                       {"contact_overlap_length_nm", r.contact_overlap_length / 10},
+                       {"turning_angle_rad", r.turning_angle},
+                       {"out_of_plane_rms_nm", r.out_of_plane_rms / 10},
+                       {"circle_fit_rms_nm", r.fit_rms / 10}};
+  } else if (scene.analysis == "tube_pair" && host.tubes.size() >= 2) {
+    const auto& a = host.tubes[0];
+    const auto& b = host.tubes[1];
+    const double L = mean_pair_spacing(hs.x, a.first, a.count, b.first, b.count);
+    const TubeParams& p = host.types.at(a.type);
+    rec["analysis"] = {{"type", "tube_pair"},
+                       {"mean_spacing_A", L},
+                       {"eq1_equilibrium_spacing_A", p.L0},
+                       {"relative_difference", (L - p.L0) / p.L0}};
+  }
+  rec["status"] = "completed";
+  rec["finished"] = now_iso8601();
+  if (out.h5) out.h5->close();
+  write_record();
+  return rec;
+}
+
+}  // namespace cntdem

@@ -1,0 +1,104 @@
+#pragma once
+// A scene: the tubes, the effects to simulate, the loads and the run protocol,
+// as read (and fully validated) from a TOML scene file. All values are in
+// internal units (A, ps, eV, amu).
+#include <array>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cntdem {
+
+// An error in a scene file, naming the file and the key.
+class SceneError : public std::runtime_error {
+ public:
+  SceneError(const std::string& file, const std::string& key, const std::string& what)
+      : std::runtime_error(file + ": '" + key + "': " + what) {}
+};
+
+using Vector3 = std::array<double, 3>;
+
+struct TubeSpec {
+  std::string name;
+  std::string preset;                         // e.g. "paper-mwcnt"; empty when walls are given
+  std::vector<std::pair<int, int>> walls;     // chiralities (n,m), inner to outer
+  int cells_per_element = 2;
+  std::string moduli = "shell";               // for walls: "shell"
+  int elements = 0;
+  Vector3 center{0, 0, 0};                    // A
+  Vector3 direction{1, 0, 0};                 // unit vector
+};
+
+struct GroupSpec {
+  std::string name;
+  int tube = 0;                 // index into Scene::tubes
+  int first = 0, last = 0;      // element indices within the tube, inclusive, resolved (>= 0)
+};
+
+struct ActionSpec {
+  std::string type;             // fix | velocity | angular_velocity | force | moment | bend_loop
+  std::string group;            // for group actions
+  Vector3 value{0, 0, 0};       // velocity A/ps, angular velocity rad/ps, force eV/A, moment eV
+  std::string dofs = "all";     // fix: all | translation | rotation
+  std::string ramp = "none";    // none | linear | smooth (over the stage)
+  int tube = -1;                // bend_loop: tube index
+  double overlap = 0;           // bend_loop: overlap length of the ends at the end of the stage, A
+  double layer_gap = 0;         // bend_loop: centre distance of the overlapping ends, A
+};
+
+struct StageSpec {
+  std::string name;
+  long steps = 0;               // maximum number of steps
+  double until_max_force = 0;   // stop early when the max residual force (eV/A; a torque M counts as M/R) drops below; 0 = never
+  long min_steps = 0;           // never stop early before this many steps
+  double local_alpha = -1;      // damping for this stage; < 0 = the scene's [damping]
+  double viscous_rate = -1;     // 1/ps; < 0 = the scene's [damping]
+  std::vector<ActionSpec> actions;
+};
+
+struct Scene {
+  std::string source;           // file path, or "<built-in>" name
+  std::string text;             // the scene file text, stored in the outputs
+  std::string name, description;
+  std::set<std::string> effects;  // bonds, vdw, local_damping, viscous_damping
+  std::vector<TubeSpec> tubes;
+  std::vector<GroupSpec> groups;
+  std::vector<StageSpec> stages;
+
+  struct Bonds { std::string formulation = "incremental"; } bonds;
+  struct Vdw {
+    std::string rule = "nearest";
+    double skin = 10.0;          // A
+    double exclusion = 0;        // A of chain arc; 0 = default (2 x cutoff)
+    double core_switch_D = 0.25; // D below which Eq. (1) continues quadratically
+  } vdw;
+  struct Damping {
+    double local_alpha = 0.7;    // PFC default
+    double viscous_rate = 0;     // 1/ps
+  } damping;
+  struct Time {
+    double dt = 0;               // ps; 0 = safety x critical step
+    double safety = 0.5;
+    bool allow_above_critical = false;
+  } time;
+  struct Output {
+    long frame_every = 0;        // 0 = about 40 frames over the run
+    long thermo_every = 0;       // 0 = about 200 lines over the run
+    bool h5md = true, dump = true, plots = true;
+  } output;
+  std::string analysis = "none"; // ring | tube_pair | none
+
+  bool has(const std::string& effect) const { return effects.count(effect) > 0; }
+  int tube_index(const std::string& name) const;
+  const GroupSpec* group(const std::string& name) const;
+};
+
+// Reads and validates a scene. `source` names the file in error messages.
+Scene parse_scene(const std::string& text, const std::string& source);
+Scene load_scene_file(const std::string& path);
+// The paper's ring (configs/ring.toml, compiled in).
+Scene builtin_ring_scene();
+
+}  // namespace cntdem

@@ -1,0 +1,427 @@
+// Scene file reader. Every key is checked: unknown keys, wrong types, missing
+// units and out-of-range values are refused with the file, the key and the
+// allowed range or values.
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "scene/quantity.hpp"
+#include "scene/scene.hpp"
+
+namespace cntdem {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+// Reads one TOML table, remembering which keys were consumed so that unknown
+// keys can be reported.
+class Reader {
+ public:
+  Reader(const toml::table& t, std::string file, std::string prefix)
+      : t_(t), file_(std::move(file)), prefix_(std::move(prefix)) {}
+
+  std::string path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw SceneError(file_, path(key), what);
+  }
+  bool has(const std::string& key) const { return t_.contains(key); }
+
+  const toml::node* get(const std::string& key) {
+    seen_.insert(key);
+    return t_.get(key);
+  }
+
+  std::string str(const std::string& key, const std::string& def, const std::vector<std::string>& allowed = {}) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    if (!n->is_string()) fail(key, "expected a string");
+    std::string v = *n->value<std::string>();
+    if (!allowed.empty()) {
+      std::string list;
+      for (const auto& a : allowed) {
+        if (a == v) return v;
+        list += (list.empty() ? "" : ", ") + a;
+      }
+      fail(key, "\"" + v + "\" is not one of: " + list);
+    }
+    return v;
+  }
+  std::string required_str(const std::string& key) {
+    if (!has(key)) fail(key, "is required");
+    return str(key, "");
+  }
+
+  long integer(const std::string& key, long def, long lo, long hi) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    if (!n->is_integer()) fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    const long v = static_cast<long>(*n->value<int64_t>());
+    if (v < lo || v > hi)
+      fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    return v;
+  }
+
+  double number(const std::string& key, double def, double lo, double hi) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    if (!n->is_number()) fail(key, "expected a number in [" + fmt(lo) + ", " + fmt(hi) + "]");
+    const double v = *n->value<double>();
+    if (!(v >= lo && v <= hi)) fail(key, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
+    return v;
+  }
+
+  bool boolean(const std::string& key, bool def) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    if (!n->is_boolean()) fail(key, "expected true or false");
+    return *n->value<bool>();
+  }
+
+  double quantity_of(const toml::node* n, const std::string& key, Dimension d) const {
+    if (!n->is_string())
+      fail(key, std::string("a ") + dimension_name(d) + " needs a unit, as a string like \"10 " +
+                    allowed_units(d).substr(0, allowed_units(d).find(',')) + "\" (units: " + allowed_units(d) + ")");
+    try {
+      return parse_quantity(*n->value<std::string>(), d);
+    } catch (const std::invalid_argument& e) {
+      fail(key, e.what());
+    }
+  }
+
+  // lo/hi in internal units; `unit` only labels the range in messages.
+  double quantity(const std::string& key, Dimension d, double def, double lo, double hi, const std::string& unit) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    const double v = quantity_of(n, key, d);
+    if (!(v >= lo && v <= hi))
+      fail(key, "must be in [" + fmt(lo) + " " + unit + ", " + fmt(hi) + " " + unit + "] (internal units), got " + fmt(v) +
+                    " " + unit);
+    return v;
+  }
+
+  Vector3 vector_quantity(const std::string& key, Dimension d, Vector3 def) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(key, std::string("expected 3 ") + dimension_name(d) + "s like [\"0 A\", \"0 A\", \"0 A\"]");
+    Vector3 out;
+    for (int c = 0; c < 3; ++c) out[c] = quantity_of(a->get(c), key + "[" + std::to_string(c) + "]", d);
+    return out;
+  }
+
+  Vector3 vector_number(const std::string& key, Vector3 def) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(key, "expected 3 numbers like [1.0, 0.0, 0.0]");
+    Vector3 out;
+    for (int c = 0; c < 3; ++c) {
+      const toml::node* e = a->get(c);
+      if (!e->is_number()) fail(key, "expected 3 numbers like [1.0, 0.0, 0.0]");
+      out[c] = *e->value<double>();
+    }
+    return out;
+  }
+
+  std::vector<std::string> strings(const std::string& key) {
+    const toml::node* n = get(key);
+    std::vector<std::string> out;
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of strings");
+    for (const auto& e : *a) {
+      if (!e.is_string()) fail(key, "expected an array of strings");
+      out.push_back(*e.value<std::string>());
+    }
+    return out;
+  }
+
+  const toml::table* table(const std::string& key) {
+    const toml::node* n = get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(key, "expected a table [" + path(key) + "]");
+    return n->as_table();
+  }
+  std::vector<const toml::table*> tables(const std::string& key) {
+    const toml::node* n = get(key);
+    std::vector<const toml::table*> out;
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of tables [[" + path(key) + "]]");
+    for (const auto& e : *a) {
+      if (!e.is_table()) fail(key, "expected an array of tables [[" + path(key) + "]]");
+      out.push_back(e.as_table());
+    }
+    return out;
+  }
+
+  // Refuses keys that were never asked for.
+  void finish() const {
+    for (const auto& [k, v] : t_) {
+      const std::string key(k.str());
+      if (!seen_.count(key)) {
+        std::string known;
+        for (const auto& s : seen_) known += (known.empty() ? "" : ", ") + s;
+        fail(key, "unknown key (known here: " + known + ")");
+      }
+    }
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  const toml::table& t_;
+  std::string file_, prefix_;
+  std::set<std::string> seen_;
+};
+
+const std::vector<std::string> kEffects{"bonds", "vdw", "local_damping", "viscous_damping"};
+
+void read_tubes(Reader& root, Scene& sc) {
+  const auto tubes = root.tables("tube");
+  if (tubes.empty()) root.fail("tube", "at least one [[tube]] is required");
+  for (std::size_t k = 0; k < tubes.size(); ++k) {
+    Reader r(*tubes[k], root.file(), "tube[" + std::to_string(k) + "]");
+    TubeSpec t;
+    t.name = r.str("name", "tube" + std::to_string(k));
+    t.preset = r.str("preset", "");
+    if (r.has("walls")) {
+      const toml::node* n = r.get("walls");
+      const toml::array* a = n->as_array();
+      if (!a || a->empty()) r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
+      for (const auto& w : *a) {
+        const toml::array* p = w.as_array();
+        if (!p || p->size() != 2 || !p->get(0)->is_integer() || !p->get(1)->is_integer())
+          r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
+        const int n1 = static_cast<int>(*p->get(0)->value<int64_t>()), m1 = static_cast<int>(*p->get(1)->value<int64_t>());
+        if (n1 < 1 || n1 > 200 || m1 < 0 || m1 > n1) r.fail("walls", "each (n,m) needs 1 <= n <= 200 and 0 <= m <= n");
+        t.walls.emplace_back(n1, m1);
+      }
+    }
+    if (t.preset.empty() == t.walls.empty()) r.fail("preset", "give exactly one of 'preset' or 'walls'");
+    t.cells_per_element = static_cast<int>(r.integer("cells_per_element", 2, 1, 64));
+    t.moduli = r.str("moduli", "shell", {"shell"});
+    t.elements = static_cast<int>(r.integer("elements", 0, 2, 100000000));
+    if (!t.elements) r.fail("elements", "is required: an integer in [2, 100000000]");
+    t.center = r.vector_quantity("center", Dimension::Length, {0, 0, 0});
+    t.direction = r.vector_number("direction", {1, 0, 0});
+    const double dn = std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] +
+                                t.direction[2] * t.direction[2]);
+    if (!(dn > 1e-12) || !std::isfinite(dn)) r.fail("direction", "must be a nonzero finite vector");
+    for (double& c : t.direction) c /= dn;
+    r.finish();
+    for (const auto& o : sc.tubes)
+      if (o.name == t.name) r.fail("name", "duplicate tube name \"" + t.name + "\"");
+    sc.tubes.push_back(t);
+  }
+}
+
+void read_groups(Reader& root, Scene& sc) {
+  const auto groups = root.tables("group");
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    Reader r(*groups[k], root.file(), "group[" + std::to_string(k) + "]");
+    GroupSpec g;
+    g.name = r.required_str("name");
+    const std::string tube = r.required_str("tube");
+    g.tube = sc.tube_index(tube);
+    if (g.tube < 0) r.fail("tube", "no tube named \"" + tube + "\"");
+    const long n = sc.tubes[g.tube].elements;
+    const toml::node* e = r.get("elements");
+    if (!e) r.fail("elements", "is required: [first, last] element indices (negative counts from the end, -1 = last)");
+    const toml::array* a = e->as_array();
+    if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer())
+      r.fail("elements", "expected [first, last] integer element indices");
+    long lo = *a->get(0)->value<int64_t>(), hi = *a->get(1)->value<int64_t>();
+    if (lo < 0) lo += n;
+    if (hi < 0) hi += n;
+    if (lo < 0 || hi >= n || lo > hi)
+      r.fail("elements", "indices must resolve to 0 <= first <= last < " + std::to_string(n) + " for tube \"" + tube + "\"");
+    g.first = static_cast<int>(lo);
+    g.last = static_cast<int>(hi);
+    r.finish();
+    if (sc.group(g.name)) r.fail("name", "duplicate group name \"" + g.name + "\"");
+    sc.groups.push_back(g);
+  }
+}
+
+ActionSpec read_action(Reader& r, const Scene& sc) {
+  ActionSpec a;
+  a.type = r.str("type", "", {"fix", "velocity", "angular_velocity", "force", "moment", "bend_loop"});
+  if (a.type.empty()) r.fail("type", "is required");
+  if (a.type == "bend_loop") {
+    const std::string tube = r.required_str("tube");
+    a.tube = sc.tube_index(tube);
+    if (a.tube < 0) r.fail("tube", "no tube named \"" + tube + "\"");
+    a.overlap = r.quantity("overlap", Dimension::Length, 0, 0, 1e9, "A");
+    a.layer_gap = r.quantity("layer_gap", Dimension::Length, 0, 1e-3, 1e4, "A");
+    if (!r.has("layer_gap")) r.fail("layer_gap", "is required (centre distance of the overlapping ends, e.g. \"2.4 nm\")");
+  } else {
+    a.group = r.required_str("group");
+    if (!sc.group(a.group)) r.fail("group", "no group named \"" + a.group + "\"");
+    if (a.type == "fix") {
+      a.dofs = r.str("dofs", "all", {"all", "translation", "rotation"});
+    } else {
+      const Dimension d = a.type == "velocity"           ? Dimension::Velocity
+                          : a.type == "angular_velocity" ? Dimension::AngularVelocity
+                          : a.type == "force"            ? Dimension::Force
+                                                         : Dimension::Moment;
+      if (!r.has("value")) r.fail("value", "is required: 3 components with units");
+      a.value = r.vector_quantity("value", d, {0, 0, 0});
+      a.ramp = r.str("ramp", "none", {"none", "linear", "smooth"});
+    }
+  }
+  r.finish();
+  return a;
+}
+
+void read_stages(Reader& root, Scene& sc) {
+  const auto stages = root.tables("stage");
+  if (stages.empty()) root.fail("stage", "at least one [[stage]] is required");
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    Reader r(*stages[k], root.file(), "stage[" + std::to_string(k) + "]");
+    StageSpec s;
+    s.name = r.str("name", "stage" + std::to_string(k));
+    s.steps = r.integer("steps", 0, 1, 10000000000L);
+    if (!s.steps) r.fail("steps", "is required: an integer in [1, 1e10]");
+    s.until_max_force = r.quantity("until_max_force", Dimension::Force, 0, 0, 1e6, "eV/A");
+    s.min_steps = r.integer("min_steps", 0, 0, s.steps);
+    // a stage may retune (or switch off, with 0) the damping effects the scene lists
+    if (const toml::table* d = r.table("damping")) {
+      Reader dr(*d, root.file(), r.path("damping"));
+      if (dr.has("local_alpha") && !sc.has("local_damping"))
+        dr.fail("local_alpha", "given but effect \"local_damping\" is not in scene.effects");
+      if (dr.has("viscous_rate") && !sc.has("viscous_damping"))
+        dr.fail("viscous_rate", "given but effect \"viscous_damping\" is not in scene.effects");
+      s.local_alpha = dr.number("local_alpha", -1, 0.0, 0.99);
+      s.viscous_rate = dr.quantity("viscous_rate", Dimension::Rate, -1, 0, 1e3, "1/ps");
+      dr.finish();
+    }
+    const auto acts = r.tables("action");
+    for (std::size_t a = 0; a < acts.size(); ++a) {
+      Reader ar(*acts[a], root.file(), r.path("action[" + std::to_string(a) + "]"));
+      s.actions.push_back(read_action(ar, sc));
+    }
+    r.finish();
+    sc.stages.push_back(s);
+  }
+}
+
+}  // namespace
+
+int Scene::tube_index(const std::string& n) const {
+  for (std::size_t k = 0; k < tubes.size(); ++k)
+    if (tubes[k].name == n) return static_cast<int>(k);
+  return -1;
+}
+const GroupSpec* Scene::group(const std::string& n) const {
+  for (const auto& g : groups)
+    if (g.name == n) return &g;
+  return nullptr;
+}
+
+Scene parse_scene(const std::string& text, const std::string& source) {
+  toml::table doc;
+  try {
+    doc = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(source, "line " + std::to_string(e.source().begin.line),
+                     std::string("TOML syntax error: ") + std::string(e.description()));
+  }
+  Scene sc;
+  sc.source = source;
+  sc.text = text;
+  Reader root(doc, source, "");
+
+  if (const toml::table* t = root.table("scene")) {
+    Reader r(*t, source, "scene");
+    sc.name = r.str("name", "scene");
+    sc.description = r.str("description", "");
+    for (const auto& e : r.strings("effects")) {
+      bool ok = false;
+      for (const auto& k : kEffects) ok = ok || k == e;
+      if (!ok) r.fail("effects", "unknown effect \"" + e + "\" (known: bonds, vdw, local_damping, viscous_damping)");
+      sc.effects.insert(e);
+    }
+    sc.analysis = r.str("analysis", "none", {"none", "ring", "tube_pair"});
+    r.finish();
+  } else {
+    root.fail("scene", "a [scene] table with name and effects is required");
+  }
+
+  read_tubes(root, sc);
+  read_groups(root, sc);
+
+  // Sections of effects that are not listed are refused rather than ignored.
+  auto section = [&](const char* key, const char* effect) -> const toml::table* {
+    const toml::table* t = root.table(key);
+    if (t && effect && !sc.has(effect))
+      root.fail(key, std::string("section given but effect \"") + effect + "\" is not in scene.effects");
+    return t;
+  };
+  if (const toml::table* t = section("bonds", "bonds")) {
+    Reader r(*t, source, "bonds");
+    sc.bonds.formulation = r.str("formulation", "incremental", {"incremental"});
+    r.finish();
+  }
+  if (const toml::table* t = section("vdw", "vdw")) {
+    Reader r(*t, source, "vdw");
+    sc.vdw.rule = r.str("rule", "nearest", {"nearest"});
+    sc.vdw.skin = r.quantity("skin", Dimension::Length, sc.vdw.skin, 0.1, 1000, "A");
+    sc.vdw.exclusion = r.quantity("exclusion", Dimension::Length, 0, 0, 1e6, "A");
+    sc.vdw.core_switch_D = r.number("core_switch_D", sc.vdw.core_switch_D, 0.05, 0.34);
+    r.finish();
+  }
+  if (const toml::table* t = section("damping", nullptr)) {
+    Reader r(*t, source, "damping");
+    if (r.has("local_alpha") && !sc.has("local_damping"))
+      r.fail("local_alpha", "given but effect \"local_damping\" is not in scene.effects");
+    if (r.has("viscous_rate") && !sc.has("viscous_damping"))
+      r.fail("viscous_rate", "given but effect \"viscous_damping\" is not in scene.effects");
+    sc.damping.local_alpha = r.number("local_alpha", sc.damping.local_alpha, 0.0, 0.99);
+    sc.damping.viscous_rate = r.quantity("viscous_rate", Dimension::Rate, sc.damping.viscous_rate, 0, 1e3, "1/ps");
+    r.finish();
+  }
+  if (const toml::table* t = section("time", nullptr)) {
+    Reader r(*t, source, "time");
+    if (r.has("dt") && r.has("safety")) r.fail("dt", "give either 'dt' or 'safety', not both");
+    sc.time.dt = r.quantity("dt", Dimension::Time, 0, 1e-9, 10, "ps");
+    if (r.has("dt") && sc.time.dt <= 0) r.fail("dt", "must be > 0");
+    sc.time.safety = r.number("safety", sc.time.safety, 0.01, 1.0);
+    sc.time.allow_above_critical = r.boolean("allow_above_critical", false);
+    r.finish();
+  }
+  read_stages(root, sc);
+  if (const toml::table* t = section("output", nullptr)) {
+    Reader r(*t, source, "output");
+    sc.output.frame_every = r.integer("frame_every", 0, 0, 10000000000L);
+    sc.output.thermo_every = r.integer("thermo_every", 0, 0, 10000000000L);
+    sc.output.h5md = r.boolean("h5md", true);
+    sc.output.dump = r.boolean("lammps_dump", true);
+    sc.output.plots = r.boolean("plots", true);
+    r.finish();
+  }
+  root.finish();
+  if (sc.has("vdw") && sc.tubes.size() > 1) {
+    for (const auto& t : sc.tubes)
+      if (t.preset != sc.tubes[0].preset || t.walls != sc.tubes[0].walls ||
+          t.cells_per_element != sc.tubes[0].cells_per_element)
+        throw SceneError(source, "tube", "vdW between different tube types is not supported yet: all tubes must share preset/walls/cells_per_element");
+  }
+  return sc;
+}
+
+Scene load_scene_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw SceneError(path, "file", "cannot open the scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path);
+}
+
+}  // namespace cntdem

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Host-only tests (no Kokkos runtime needed).
+foreach(name params io scene_errors ring_analysis)
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# Kokkos tests: one executable each, every test instantiated for every
+# backend compiled in (see backend_harness.hpp); Kokkos starts in test_main.
+foreach(name vdw_law bond_law neighbor_list vdw_nearest beam_theory two_tubes pipeline ring_short)
+  add_executable(test_${name} test_${name}.cpp test_main.cpp)
+  target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
+  target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# The command line as a user meets it.
+add_test(NAME cli_params_reproduces_tables COMMAND cntdem params)
+set_tests_properties(cli_params_reproduces_tables PROPERTIES
+  PASS_REGULAR_EXPRESSION "Table 1.*2880.*25\\.4.*Table 2.*5\\.06.*10\\.17.*2\\.82.*0\\.566.*Table 3.*10\\.77.*0\\.000916.*1\\.309")
+add_test(NAME cli_help COMMAND cntdem run --help)
+set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "--backend.*--threads.*--out")
+add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_unit.toml --out ${CMAKE_BINARY_DIR}/cli_bad)
+set_tests_properties(cli_rejects_bad_scene PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_rejects_unknown_backend COMMAND cntdem run --backend hip)
+set_tests_properties(cli_rejects_unknown_backend PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,390 @@
+// Output writers: H5MD layout and values read back with the HDF5 C API,
+// XDMF, LAMMPS dump and thermo log contents, and failure behaviour.
+#include "io/frame.hpp"
+#include "io/h5md_writer.hpp"
+#include "io/lammps_dump.hpp"
+#include "io/thermo_log.hpp"
+#include "io/xdmf_writer.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace cntdem::io;
+
+namespace {
+
+constexpr std::size_t kN = 5;
+constexpr double kPi = 3.14159265358979323846;
+
+// Closes an HDF5 id of any kind at scope exit.
+struct Id {
+  hid_t id;
+  ~Id() {
+    if (id >= 0) H5Idec_ref(id);
+  }
+  operator hid_t() const { return id; }
+};
+
+std::vector<hsize_t> dims(hid_t file, const char* path) {
+  Id d{H5Dopen2(file, path, H5P_DEFAULT)};
+  Id s{H5Dget_space(d)};
+  std::vector<hsize_t> out(static_cast<std::size_t>(H5Sget_simple_extent_ndims(s)));
+  H5Sget_simple_extent_dims(s, out.data(), nullptr);
+  return out;
+}
+
+template <class T>
+std::vector<T> read(hid_t file, const char* path, hid_t mem_type) {
+  Id d{H5Dopen2(file, path, H5P_DEFAULT)};
+  Id s{H5Dget_space(d)};
+  std::vector<T> out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(s)));
+  EXPECT_GE(H5Dread(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), 0) << path;
+  return out;
+}
+
+std::string string_attr(hid_t file, const char* obj, const char* name) {
+  Id a{H5Aopen_by_name(file, obj, name, H5P_DEFAULT, H5P_DEFAULT)};
+  if (a < 0) return "<missing>";
+  Id t{H5Aget_type(a)};
+  std::string s(H5Tget_size(t), '\0');
+  H5Aread(a, t, s.data());
+  return s.c_str();
+}
+
+std::vector<int> int_attr(hid_t file, const char* obj, const char* name) {
+  Id a{H5Aopen_by_name(file, obj, name, H5P_DEFAULT, H5P_DEFAULT)};
+  Id s{H5Aget_space(a)};
+  std::vector<int> out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(s)));
+  H5Aread(a, H5T_NATIVE_INT, out.data());
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t k = 0;
+  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++k;
+  return k;
+}
+
+StaticData make_static() {
+  StaticData d;
+  d.n = kN;
+  for (std::size_t i = 0; i < kN; ++i) {
+    d.id.push_back(static_cast<long>(i));
+    d.tube.push_back(i < 3 ? 0 : 1);
+    d.radius.push_back(10.0 + static_cast<double>(i));
+    d.tube_radius.push_back(6.8);
+  }
+  d.bonds = {{0, 1}, {1, 2}};
+  d.box_lo = {-1, -2, -3};
+  d.box_hi = {4, 5, 6};
+  d.scene_text = "[scene]\nname = \"unit test\"\n";
+  d.scene_name = "unit test";
+  d.program_version = "0.1.0";
+  d.git_hash = "abc123";
+  return d;
+}
+
+// Deterministic frame `f`: element i turned by i*45 degrees about z, so its
+// axis is (cos, sin, 0) of that angle.
+struct FrameData {
+  std::vector<double> x, v, q, w, F;
+  Frame frame;
+  explicit FrameData(int f) {
+    for (std::size_t i = 0; i < kN; ++i) {
+      const double a = static_cast<double>(i) * kPi / 4;
+      for (int k = 0; k < 3; ++k) {
+        x.push_back(100.0 * f + 10.0 * static_cast<double>(i) + k);
+        v.push_back(f + 0.5 * k);
+        w.push_back(-f - 0.25 * k);
+        F.push_back(1e-3 * (f + k));
+      }
+      for (double c : {std::cos(a / 2), 0.0, 0.0, std::sin(a / 2)}) q.push_back(c);
+    }
+    frame.step = 10L * f;
+    frame.time = 0.01 * f;
+    frame.position = x.data();
+    frame.velocity = v.data();
+    frame.orientation = q.data();
+    frame.angular_velocity = w.data();
+    frame.force = F.data();
+  }
+};
+
+class IoTest : public ::testing::Test {
+protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "cntdem_io_XXXXXX").string();
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
+    dir = tmpl;
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  // Writes 3 frames and 3 observables samples with every writer.
+  void write_run() {
+    const StaticData d = make_static();
+    H5mdWriter h5(h5_path().string(), d);
+    XdmfWriter xdmf((dir / "run.xdmf").string(), "run.h5", d.n);
+    LammpsDump dump((dir / "run.dump").string(), d);
+    ThermoLog log((dir / "thermo.log").string(), {"time[ps]", "E_total[eV]"});
+    for (int f = 0; f < 3; ++f) {
+      FrameData fd(f);
+      h5.write_frame(fd.frame);
+      xdmf.add_frame(fd.frame.step, fd.frame.time);
+      dump.write_frame(fd.frame);
+      h5.write_observables(fd.frame.step, fd.frame.time,
+                           {{"E_bond", 1.0 + f}, {"E_total", -2.0 * f}}, {"eV", "eV"});
+      log.write(fd.frame.step, {fd.frame.time, -2.0 * f});
+    }
+    EXPECT_EQ(h5.frames(), 3u);
+    EXPECT_EQ(xdmf.frames(), 3u);
+  }
+
+  fs::path h5_path() const { return dir / "run.h5"; }
+
+  fs::path dir;
+};
+
+TEST_F(IoTest, H5mdLayoutAndValues) {
+  write_run();
+  Id file{H5Fopen(h5_path().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  ASSERT_GE(file, 0);
+
+  EXPECT_EQ(int_attr(file, "/h5md", "version"), (std::vector<int>{1, 1}));
+  EXPECT_EQ(string_attr(file, "/h5md/creator", "name"), "cntdem");
+  EXPECT_EQ(string_attr(file, "/h5md/creator", "version"), "0.1.0");
+  EXPECT_NE(string_attr(file, "/h5md/author", "name"), "<missing>");
+  EXPECT_EQ(int_attr(file, "/particles/tubes/box", "dimension"), (std::vector<int>{3}));
+  EXPECT_EQ(read<double>(file, "/particles/tubes/box/edges", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{5, 7, 9}));
+  {
+    Id a{H5Aopen_by_name(file, "/particles/tubes/box", "boundary", H5P_DEFAULT, H5P_DEFAULT)};
+    Id t{H5Aget_type(a)};
+    const std::size_t w = H5Tget_size(t);
+    std::vector<char> buf(3 * w);
+    ASSERT_GE(H5Aread(a, t, buf.data()), 0);
+    for (int k = 0; k < 3; ++k) EXPECT_STREQ(&buf[k * w], "none");
+  }
+
+  const std::pair<const char*, hsize_t> elements[] = {
+      {"position", 3}, {"velocity", 3}, {"orientation", 4},
+      {"angular_velocity", 3}, {"force", 3}, {"axis", 3}};
+  for (const auto& [name, dim] : elements) {
+    const std::string g = std::string("/particles/tubes/") + name;
+    EXPECT_EQ(dims(file, (g + "/value").c_str()), (std::vector<hsize_t>{3, kN, dim})) << name;
+    EXPECT_EQ(read<long>(file, (g + "/step").c_str(), H5T_NATIVE_LONG),
+              (std::vector<long>{0, 10, 20})) << name;
+    EXPECT_EQ(read<double>(file, (g + "/time").c_str(), H5T_NATIVE_DOUBLE),
+              (std::vector<double>{0.0, 0.01, 0.02})) << name;
+    EXPECT_EQ(string_attr(file, (g + "/time").c_str(), "unit"), "ps");
+  }
+  EXPECT_EQ(string_attr(file, "/particles/tubes/position/value", "unit"), "Angstrom");
+  EXPECT_EQ(string_attr(file, "/particles/tubes/velocity/value", "unit"), "Angstrom ps-1");
+  EXPECT_EQ(string_attr(file, "/particles/tubes/angular_velocity/value", "unit"), "rad ps-1");
+  EXPECT_EQ(string_attr(file, "/particles/tubes/force/value", "unit"), "eV Angstrom-1");
+  EXPECT_EQ(string_attr(file, "/particles/tubes/orientation/value", "unit"), "<missing>");
+  EXPECT_NE(string_attr(file, "/particles/tubes/orientation/value", "convention").find("(w,x,y,z)"),
+            std::string::npos);
+
+  const auto x = read<double>(file, "/particles/tubes/position/value", H5T_NATIVE_DOUBLE);
+  const FrameData last(2);
+  EXPECT_EQ(std::vector<double>(x.begin() + 2 * 3 * kN, x.end()), last.x);
+  const auto q = read<double>(file, "/particles/tubes/orientation/value", H5T_NATIVE_DOUBLE);
+  EXPECT_EQ(std::vector<double>(q.begin() + 2 * 4 * kN, q.end()), last.q);
+  const auto axis = read<double>(file, "/particles/tubes/axis/value", H5T_NATIVE_DOUBLE);
+  for (std::size_t i = 0; i < kN; ++i) {
+    const double a = static_cast<double>(i) * kPi / 4;
+    EXPECT_NEAR(axis[3 * i + 0], std::cos(a), 1e-12) << i;
+    EXPECT_NEAR(axis[3 * i + 1], std::sin(a), 1e-12) << i;
+    EXPECT_NEAR(axis[3 * i + 2], 0.0, 1e-12) << i;
+  }
+
+  EXPECT_EQ(read<long>(file, "/particles/tubes/id", H5T_NATIVE_LONG),
+            (std::vector<long>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(read<int>(file, "/particles/tubes/species", H5T_NATIVE_INT),
+            (std::vector<int>{0, 0, 0, 1, 1}));
+  EXPECT_EQ(read<double>(file, "/particles/tubes/radius", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{10, 11, 12, 13, 14}));
+  EXPECT_EQ(string_attr(file, "/particles/tubes/radius", "unit"), "Angstrom");
+  EXPECT_EQ(string_attr(file, "/particles/tubes/tube_radius", "unit"), "Angstrom");
+
+  EXPECT_EQ(dims(file, "/connectivity/bonds"), (std::vector<hsize_t>{2, 2}));
+  EXPECT_EQ(read<long>(file, "/connectivity/bonds", H5T_NATIVE_LONG),
+            (std::vector<long>{0, 1, 1, 2}));
+  {
+    Id a{H5Aopen_by_name(file, "/connectivity/bonds", "particles_group", H5P_DEFAULT, H5P_DEFAULT)};
+    hobj_ref_t ref;
+    ASSERT_GE(H5Aread(a, H5T_STD_REF_OBJ, &ref), 0);
+    Id target{H5Rdereference2(file, H5P_DEFAULT, H5R_OBJECT, &ref)};
+    char name[64] = {};
+    H5Iget_name(target, name, sizeof name);
+    EXPECT_STREQ(name, "/particles/tubes");
+  }
+
+  EXPECT_EQ(read<double>(file, "/observables/E_bond/value", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(read<double>(file, "/observables/E_total/time", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{0.0, 0.01, 0.02}));
+  EXPECT_EQ(read<long>(file, "/observables/E_total/step", H5T_NATIVE_LONG),
+            (std::vector<long>{0, 10, 20}));
+  EXPECT_EQ(string_attr(file, "/observables/E_total/value", "unit"), "eV");
+
+  {
+    Id d{H5Dopen2(file, "/parameters/scene", H5P_DEFAULT)};
+    Id t{H5Dget_type(d)};
+    std::string s(H5Tget_size(t), '\0');
+    ASSERT_GE(H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()), 0);
+    EXPECT_STREQ(s.c_str(), make_static().scene_text.c_str());
+  }
+  EXPECT_EQ(string_attr(file, "/parameters/scene", "scene_name"), "unit test");
+  EXPECT_EQ(string_attr(file, "/parameters/scene", "git_hash"), "abc123");
+}
+
+TEST_F(IoTest, XdmfNamesH5FileAndFrames) {
+  write_run();
+  const std::string xml = slurp(dir / "run.xdmf");
+  EXPECT_FALSE(fs::exists(dir / "run.xdmf.tmp"));
+  EXPECT_NE(xml.find("CollectionType=\"Temporal\""), std::string::npos);
+  EXPECT_EQ(count(xml, "<Time Value="), 3u);
+  EXPECT_NE(xml.find("<Time Value=\"0.02\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("run.h5:/particles/tubes/position/value"), std::string::npos);
+  EXPECT_NE(xml.find(">2 0 0 1 1 1 1 5 3<"), std::string::npos); // last frame's hyperslab
+  // Every hyperslab names the dataset's current shape, in every frame.
+  EXPECT_EQ(count(xml, "Dimensions=\"3 5 3\""), 9u);
+  EXPECT_EQ(xml.find('\x01'), std::string::npos);
+  for (const char* a : {"radius", "tube_radius", "tube", "id", "velocity", "axis"})
+    EXPECT_NE(xml.find(std::string("<Attribute Name=\"") + a + "\""), std::string::npos) << a;
+  EXPECT_EQ(xml.rfind("</Xdmf>\n"), xml.size() - 8);
+}
+
+TEST_F(IoTest, XdmfIsValidBeforeTheFirstFrame) {
+  XdmfWriter xdmf((dir / "empty.xdmf").string(), "empty.h5", kN);
+  const std::string xml = slurp(dir / "empty.xdmf");
+  EXPECT_NE(xml.find("CollectionType=\"Temporal\""), std::string::npos);
+  EXPECT_EQ(count(xml, "<Grid"), 1u);
+  EXPECT_EQ(xml.rfind("</Xdmf>\n"), xml.size() - 8);
+}
+
+TEST_F(IoTest, LammpsDumpFrames) {
+  write_run();
+  std::ifstream in(dir / "run.dump");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  const std::size_t per_frame = 9 + kN;
+  ASSERT_EQ(lines.size(), 3 * per_frame);
+  EXPECT_EQ(count(slurp(dir / "run.dump"), "ITEM: TIMESTEP"), 3u);
+  const std::size_t f2 = 2 * per_frame;
+  EXPECT_EQ(lines[f2 + 0], "ITEM: TIMESTEP");
+  EXPECT_EQ(lines[f2 + 1], "20");
+  EXPECT_EQ(lines[f2 + 2], "ITEM: NUMBER OF ATOMS");
+  EXPECT_EQ(lines[f2 + 3], "5");
+  EXPECT_EQ(lines[f2 + 4], "ITEM: BOX BOUNDS ff ff ff");
+  EXPECT_EQ(lines[f2 + 5], "-1 4");
+  EXPECT_EQ(lines[f2 + 8], "ITEM: ATOMS id type mol x y z vx vy vz quatw quati quatj quatk radius");
+  // Element 4 (tube 1): x = 200 + 40 + k, v = 2 + 0.5k, q for 180 degrees about z.
+  std::istringstream atom(lines[f2 + 9 + 4]);
+  std::vector<double> c;
+  for (double v; atom >> v;) c.push_back(v);
+  ASSERT_EQ(c.size(), 14u);
+  EXPECT_EQ(c[0], 4);
+  EXPECT_EQ(c[1], 2);
+  EXPECT_EQ(c[2], 2);
+  EXPECT_EQ(c[3], 240);
+  EXPECT_EQ(c[5], 242);
+  EXPECT_EQ(c[8], 3);
+  EXPECT_NEAR(c[9], 0.0, 1e-9);
+  EXPECT_NEAR(c[12], 1.0, 1e-9);
+  EXPECT_EQ(c[13], 14);
+}
+
+TEST_F(IoTest, ThermoLogFixedColumns) {
+  write_run();
+  std::ifstream in(dir / "thermo.log");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0].front(), '#');
+  EXPECT_NE(lines[0].find("step"), std::string::npos);
+  EXPECT_NE(lines[0].find("E_total[eV]"), std::string::npos);
+  for (const auto& l : lines) EXPECT_EQ(l.size(), lines[0].size()) << l;
+  std::istringstream row(lines[3]);
+  long step;
+  double t, e;
+  row >> step >> t >> e;
+  EXPECT_EQ(step, 20);
+  EXPECT_DOUBLE_EQ(t, 0.02);
+  EXPECT_DOUBLE_EQ(e, -4.0);
+}
+
+TEST_F(IoTest, WritersThrowForUnwritablePath) {
+  const StaticData d = make_static();
+  const std::string bad = (dir / "no_such_dir" / "run").string();
+  try {
+    H5mdWriter w(bad + ".h5", d);
+    FAIL() << "H5mdWriter did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(bad + ".h5"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(XdmfWriter(bad + ".xdmf", "run.h5", d.n), std::runtime_error);
+  EXPECT_THROW(LammpsDump(bad + ".dump", d), std::runtime_error);
+  EXPECT_THROW(ThermoLog(bad + ".log", {"E[eV]"}), std::runtime_error);
+}
+
+TEST_F(IoTest, BadInputThrows) {
+  StaticData d = make_static();
+  d.radius.pop_back();
+  EXPECT_THROW(H5mdWriter((dir / "a.h5").string(), d), std::invalid_argument);
+
+  H5mdWriter w((dir / "b.h5").string(), make_static());
+  FrameData fd(0);
+  fd.frame.force = nullptr;
+  EXPECT_THROW(w.write_frame(fd.frame), std::invalid_argument);
+  EXPECT_THROW(w.write_observables(0, 0, {{"a", 1}, {"b", 2}}, {"eV"}), std::invalid_argument);
+  EXPECT_THROW(w.write_observables(0, 0, {{"ok", 1}, {"a/b", 1}}, {}), std::invalid_argument);
+  w.close();
+  EXPECT_THROW(w.write_frame(FrameData(0).frame), std::logic_error);
+  Id file{H5Fopen((dir / "b.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  EXPECT_EQ(dims(file, "/particles/tubes/position/value"), (std::vector<hsize_t>{0, kN, 3}));
+  EXPECT_LE(H5Lexists(file, "/observables", H5P_DEFAULT), 0); // nothing half written
+  EXPECT_THROW(ThermoLog((dir / "t.log").string(), {"E [eV]"}), std::invalid_argument);
+}
+
+// A run killed midway: the bytes on disk after the last flush, while the
+// writer is still open, must already form a readable file.
+TEST_F(IoTest, UnclosedFileIsReadable) {
+  H5mdWriter w(h5_path().string(), make_static());
+  for (int f = 0; f < 2; ++f) {
+    w.write_frame(FrameData(f).frame);
+    w.write_observables(10L * f, 0.01 * f, {{"E_total", 1.5 * f}}, {"eV"});
+  }
+  const fs::path copy = dir / "killed.h5";
+  fs::copy_file(h5_path(), copy);
+
+  Id file{H5Fopen(copy.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  ASSERT_GE(file, 0);
+  EXPECT_EQ(dims(file, "/particles/tubes/position/value"), (std::vector<hsize_t>{2, kN, 3}));
+  EXPECT_EQ(read<long>(file, "/particles/tubes/axis/step", H5T_NATIVE_LONG),
+            (std::vector<long>{0, 10}));
+  const auto x = read<double>(file, "/particles/tubes/position/value", H5T_NATIVE_DOUBLE);
+  EXPECT_EQ(std::vector<double>(x.begin() + 3 * kN, x.end()), FrameData(1).x);
+  EXPECT_EQ(read<double>(file, "/observables/E_total/value", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{0.0, 1.5}));
+}
+
+} // namespace

@@ -1,0 +1,224 @@
+#!/usr/bin/python3
+"""Plot a cntdem run from its H5MD file.
+
+    /usr/bin/python3 tools/plot_run.py OUTDIR [--h5 NAME]
+
+Writes into OUTDIR
+  energy_history.png  every /observables series against time; the series in eV
+                      overlaid in the first panel, then one panel per series
+  configuration.png   first and last frame viewed down the axis of least spread
+                      of the positions: each element a filled circle of the tube
+                      radius r (yellow) over a faint circle of the element
+                      radius R (blue, the vdW cutoff radius); axes in nm
+
+and prints the paths written. Works on a file that is still being written.
+"""
+
+import argparse
+import pathlib
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (backend first)
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+
+PARTICLES = "particles/tubes"
+
+
+def text(value):
+    """HDF5 strings come back as bytes (fixed length) or str (variable)."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    return str(value)
+
+
+def find_h5(outdir, name):
+    if name is not None:
+        path = outdir / name
+        if not path.is_file():
+            sys.exit(f"plot_run: no such H5MD file: {path}")
+        return path
+    found = sorted(outdir.glob("*.h5"))
+    if not found:
+        sys.exit(f"plot_run: no *.h5 file in {outdir}")
+    if len(found) > 1:
+        names = ", ".join(p.name for p in found)
+        sys.exit(f"plot_run: several .h5 files in {outdir} ({names}); choose one with --h5")
+    return found[0]
+
+
+def open_h5(path):
+    # Without locking=False a file that a run still has open cannot be read.
+    try:
+        return h5py.File(path, "r", locking=False)
+    except TypeError:  # h5py < 3.5 has no locking argument
+        return h5py.File(path, "r")
+
+
+def scene_name(f, fallback):
+    scene = f.get("parameters/scene")
+    if scene is not None and "scene_name" in scene.attrs:
+        name = text(scene.attrs["scene_name"])
+        if name:
+            return name
+    return fallback
+
+
+def read_observables(f):
+    """[(name, unit, time, value)] for every /observables/<name> series."""
+    series = []
+    group = f.get("observables")
+    if group is None:
+        return series
+    for name, obs in group.items():
+        if not isinstance(obs, h5py.Group) or "value" not in obs or "time" not in obs:
+            continue
+        value = obs["value"][()]
+        time = obs["time"][()]
+        count = min(len(value), len(time))  # a killed run may leave them unequal
+        unit = text(obs["value"].attrs.get("unit", ""))
+        series.append((name, unit, time[:count], value[:count]))
+    return series
+
+
+def label(name, unit):
+    return f"{name} [{unit}]" if unit else name
+
+
+def plot_energy(f, title, path):
+    series = read_observables(f)
+    if not series:
+        print("plot_run: no /observables in the file; energy_history.png not written",
+              file=sys.stderr)
+        return None
+    energies = [s for s in series if s[1] == "eV"]
+    panels = ([("energies", energies)] if len(energies) > 1 else []) + [
+        (s[0], [s]) for s in series]
+    ncols = 2 if len(panels) > 3 else 1
+    nrows = -(-len(panels) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 2.6 * nrows + 0.6),
+                             sharex=True, squeeze=False)
+    for ax, (panel, members) in zip(axes.flat, panels):
+        for name, unit, time, value in members:
+            ax.plot(time, value, marker="." if len(time) < 50 else None, label=name)
+        if len(members) > 1:
+            ax.set_ylabel("energy [eV]")
+            ax.legend(fontsize="small")
+            # Energies of very different size: symlog keeps each one visible.
+            magnitudes = [np.nanmax(np.abs(m[3])) for m in members if len(m[3])]
+            positive = [m for m in magnitudes if m > 0]
+            if positive and max(positive) / min(positive) > 1e3:
+                ax.set_yscale("symlog", linthresh=min(positive))
+        else:
+            ax.set_ylabel(label(members[0][0], members[0][1]))
+        ax.set_title(panel, fontsize="medium")
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [ps]")
+        ax.xaxis.set_tick_params(labelbottom=True)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def view_basis(points):
+    """Two in-plane unit vectors spanning the directions of largest spread.
+
+    Each is signed so its largest component is positive, so a view down a
+    Cartesian axis gets plain Cartesian axes."""
+    centred = points - points.mean(axis=0)
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    basis = []
+    for v in vt[:2]:
+        basis.append(v if v[np.argmax(np.abs(v))] > 0 else -v)
+    return np.array(basis)
+
+
+def direction(v):
+    # Rounded first so that tiny negative components do not print as -0.00.
+    return "(" + ", ".join(f"{c:.2f}" for c in np.round(v, 2) + 0.0) + ")"
+
+
+def draw_frame(ax, xy_nm, radius_nm, tube_radius_nm):
+    def circles(r, **style):
+        d = 2 * r
+        return EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=xy_nm,
+                                 offset_transform=ax.transData, **style)
+
+    ax.add_collection(circles(radius_nm, facecolor="tab:blue", alpha=0.15, edgecolor="none"))
+    ax.add_collection(circles(tube_radius_nm, facecolor="gold", edgecolor="darkgoldenrod",
+                              linewidth=0.3))
+    ax.set_aspect("equal")
+
+
+def plot_configuration(f, title, path):
+    position = f.get(f"{PARTICLES}/position")
+    if position is None or position["value"].shape[0] == 0:
+        print("plot_run: no frames in the file; configuration.png not written", file=sys.stderr)
+        return None
+    steps = position["step"][()]
+    times = position["time"][()]
+    last = min(position["value"].shape[0], len(steps), len(times)) - 1
+    shown = (("initial", 0), ("final", last))
+    xyz = {k: position["value"][k] for _, k in shown}
+    radius = f[f"{PARTICLES}/radius"][()] / 10.0
+    tube_radius = f[f"{PARTICLES}/tube_radius"][()] / 10.0
+
+    # One view for both frames, fitted to both, so that they can be compared.
+    both = np.concatenate(list(xyz.values()))
+    basis = view_basis(both[np.all(np.isfinite(both), axis=1)])
+    xy = {k: (p @ basis.T) / 10.0 for k, p in xyz.items()}
+    flat = np.concatenate(list(xy.values()))
+    reach = np.nanmax(radius)
+    lo = np.nanmin(flat, axis=0) - reach
+    hi = np.nanmax(flat, axis=0) + reach
+
+    # Panels shaped like the data, so that a long thin system is not a strip.
+    width = 9.0
+    height = float(np.clip(width * (hi[1] - lo[1]) / (hi[0] - lo[0]), 1.2, 7.0))
+    fig, axes = plt.subplots(2, 1, figsize=(width + 1.2, 2 * height + 1.8), layout="constrained")
+    for ax, (which, k) in zip(axes, shown):
+        draw_frame(ax, xy[k], radius, tube_radius)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_title(f"{which}: step {steps[k]}, t = {times[k]:g} ps", fontsize="medium")
+        ax.set_xlabel(f"along {direction(basis[0])} [nm]")
+        ax.set_ylabel(f"along {direction(basis[1])} [nm]")
+    fig.suptitle(title)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("outdir", type=pathlib.Path, help="run output directory")
+    parser.add_argument("--h5", help="H5MD file name inside OUTDIR (default: the only *.h5)")
+    args = parser.parse_args()
+    if not args.outdir.is_dir():
+        sys.exit(f"plot_run: no such directory: {args.outdir}")
+    h5_path = find_h5(args.outdir, args.h5)
+    try:
+        f = open_h5(h5_path)
+    except OSError as e:
+        sys.exit(f"plot_run: cannot open {h5_path}: {e}")
+    with f:
+        title = scene_name(f, h5_path.stem)
+        written = [plot_energy(f, title, args.outdir / "energy_history.png"),
+                   plot_configuration(f, title, args.outdir / "configuration.png")]
+    written = [p for p in written if p is not None]
+    for p in written:
+        print(p)
+    return 0 if written else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
