@@ -56,6 +56,51 @@ inline nlohmann::json thermo_json(const Thermo& t) {
           {"max_residual_torque_eV", t.obs.max_residual_torque}};
 }
 
+// Tip response of tube 0 (clamped at one end, loaded at the last element in
+// the last stage) against beam theory: F L/(E A), F L^3/(3 E I) + F L/(G A),
+// M L/(G J).
+inline nlohmann::json beam_analysis(const Scene& scene, const HostSystem& host, const HostState& hs) {
+  const TubeLayout& t = host.tubes.at(0);
+  const TubeParams& p = host.types.at(t.type);
+  const int tip = t.first + t.count - 1;
+  const double L = (t.count - 1) * p.spacing;
+  const double d[3] = {t.direction[0], t.direction[1], t.direction[2]};
+  double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
+  for (const auto& a : scene.stages.back().actions) {
+    const GroupSpec* g = a.type == "force" || a.type == "moment" ? scene.group(a.group) : nullptr;
+    if (!g || g->tube != 0 || g->last != t.count - 1 || g->first != g->last) continue;
+    for (int c = 0; c < 3; ++c) (a.type == "force" ? F : M)[c] += a.value[c];
+  }
+  double u[3], Fa = 0, Ma = 0;
+  for (int c = 0; c < 3; ++c) {
+    u[c] = hs.x[3 * tip + c] - host.x[3 * tip + c];
+    Fa += F[c] * d[c];
+    Ma += M[c] * d[c];
+  }
+  double ua = 0;
+  for (int c = 0; c < 3; ++c) ua += u[c] * d[c];
+  double ut2 = 0, Ft2 = 0;
+  for (int c = 0; c < 3; ++c) {
+    ut2 += (u[c] - ua * d[c]) * (u[c] - ua * d[c]);
+    Ft2 += (F[c] - Fa * d[c]) * (F[c] - Fa * d[c]);
+  }
+  // twist: rotation of the tip relative to its initial orientation, about the axis
+  const Quat<double> q1{hs.q[4 * tip], hs.q[4 * tip + 1], hs.q[4 * tip + 2], hs.q[4 * tip + 3]};
+  const Quat<double> q0{host.q[4 * tip], host.q[4 * tip + 1], host.q[4 * tip + 2], host.q[4 * tip + 3]};
+  const Vec3<double> rot = rotation_vector(q1 * conj(q0));
+  const double twist = rot.x * d[0] + rot.y * d[1] + rot.z * d[2];
+  return {{"type", "beam"},
+          {"length_A", L},
+          {"axial_displacement_A", ua},
+          {"axial_theory_A", Fa * L / (p.youngs * p.area)},
+          {"transverse_displacement_A", std::sqrt(ut2)},
+          {"transverse_theory_euler_bernoulli_A", std::sqrt(Ft2) * L * L * L / (3 * p.youngs * p.bend_inertia)},
+          {"transverse_theory_timoshenko_A",
+           std::sqrt(Ft2) * (L * L * L / (3 * p.youngs * p.bend_inertia) + L / (p.shear * p.area))},
+          {"twist_rad", twist},
+          {"twist_theory_rad", Ma * L / (p.shear * p.polar_inertia)}};
+}
+
 template <class ExecSpace>
 nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::string& backend) {
   using clock = std::chrono::steady_clock;
@@ -265,6 +310,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
                        {"mean_spacing_A", L},
                        {"eq1_equilibrium_spacing_A", p.L0},
                        {"relative_difference", (L - p.L0) / p.L0}};
+  } else if (scene.analysis == "beam") {
+    rec["analysis"] = beam_analysis(scene, host, hs);
   }
   rec["status"] = "completed";
   rec["finished"] = now_iso8601();
