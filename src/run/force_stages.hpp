@@ -44,7 +44,9 @@ class VdwStage final : public ForceStage<ExecSpace> {
   VdwStage(const SystemState<ExecSpace>& s, const VdwEq1& law, NeighborParams np) : nlist_(s, np), vdw_(s, law) {}
   std::string label() const override { return "vdw"; }
   void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
-    if (nlist_.needs_rebuild(s)) timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
+    bool rebuild = false;
+    timers.time("vdw::displacement_check", [&] { rebuild = nlist_.needs_rebuild(s); });
+    if (rebuild) timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
     timers.time("vdw::nearest_choose", [&] { vdw_.choose(s, nlist_); });
     timers.time("vdw::nearest_gather", [&] { vdw_.gather(s, nlist_); });
   }
