@@ -18,6 +18,22 @@ struct Observables {
   int free_elements = 0;
 };
 
+// Largest squared norm of a per-element vector over free elements.
+template <class ExecSpace, class V>
+double max_free_norm2(const SystemState<ExecSpace>& s, const V& vec, const char* label) {
+  auto mask = s.dof_mask;
+  double m2 = 0;
+  Kokkos::parallel_reduce(
+      label, Kokkos::RangePolicy<ExecSpace>(0, s.n),
+      KOKKOS_LAMBDA(const int i, double& m) {
+        if (mask(i) != 0) return;
+        const double a = vec(i, 0) * vec(i, 0) + vec(i, 1) * vec(i, 1) + vec(i, 2) * vec(i, 2);
+        if (a > m) m = a;
+      },
+      Kokkos::Max<double>(m2));
+  return m2;
+}
+
 template <class ExecSpace>
 Observables measure(const SystemState<ExecSpace>& s) {
   auto v = s.v, w = s.omega, f = s.force, t = s.torque;
@@ -38,23 +54,8 @@ Observables measure(const SystemState<ExecSpace>& s) {
         }
       },
       kt, kr, f2, nfree);
-  double fmax2 = 0, tmax2 = 0;
-  Kokkos::parallel_reduce(
-      "cntdem::observe::max_force", policy(0, s.n),
-      KOKKOS_LAMBDA(const int i, double& m) {
-        if (mask(i) != 0) return;
-        const double a = f(i, 0) * f(i, 0) + f(i, 1) * f(i, 1) + f(i, 2) * f(i, 2);
-        if (a > m) m = a;
-      },
-      Kokkos::Max<double>(fmax2));
-  Kokkos::parallel_reduce(
-      "cntdem::observe::max_torque", policy(0, s.n),
-      KOKKOS_LAMBDA(const int i, double& m) {
-        if (mask(i) != 0) return;
-        const double a = t(i, 0) * t(i, 0) + t(i, 1) * t(i, 1) + t(i, 2) * t(i, 2);
-        if (a > m) m = a;
-      },
-      Kokkos::Max<double>(tmax2));
+  const double fmax2 = max_free_norm2(s, s.force, "cntdem::observe::max_force");
+  const double tmax2 = max_free_norm2(s, s.torque, "cntdem::observe::max_torque");
   o.kinetic_translational = kt;
   o.kinetic_rotational = kr;
   o.free_elements = nfree;

@@ -280,6 +280,18 @@ ActionSpec read_action(Reader& r, const Scene& sc) {
   return a;
 }
 
+// A [damping] table (the scene's or a stage's); values left out keep the
+// defaults passed in. Damping of an effect the scene does not list is refused.
+void read_damping(Reader& r, const Scene& sc, double& local_alpha, double& viscous_rate) {
+  if (r.has("local_alpha") && !sc.has("local_damping"))
+    r.fail("local_alpha", "given but effect \"local_damping\" is not in scene.effects");
+  if (r.has("viscous_rate") && !sc.has("viscous_damping"))
+    r.fail("viscous_rate", "given but effect \"viscous_damping\" is not in scene.effects");
+  local_alpha = r.number("local_alpha", local_alpha, 0.0, 0.99);
+  viscous_rate = r.quantity("viscous_rate", Dimension::Rate, viscous_rate, 0, 1e3, "1/ps");
+  r.finish();
+}
+
 void read_stages(Reader& root, Scene& sc) {
   const auto stages = root.tables("stage");
   if (stages.empty()) root.fail("stage", "at least one [[stage]] is required");
@@ -294,13 +306,7 @@ void read_stages(Reader& root, Scene& sc) {
     // a stage may retune (or switch off, with 0) the damping effects the scene lists
     if (const toml::table* d = r.table("damping")) {
       Reader dr(*d, root.file(), r.path("damping"));
-      if (dr.has("local_alpha") && !sc.has("local_damping"))
-        dr.fail("local_alpha", "given but effect \"local_damping\" is not in scene.effects");
-      if (dr.has("viscous_rate") && !sc.has("viscous_damping"))
-        dr.fail("viscous_rate", "given but effect \"viscous_damping\" is not in scene.effects");
-      s.local_alpha = dr.number("local_alpha", -1, 0.0, 0.99);
-      s.viscous_rate = dr.quantity("viscous_rate", Dimension::Rate, -1, 0, 1e3, "1/ps");
-      dr.finish();
+      read_damping(dr, sc, s.local_alpha, s.viscous_rate);
     }
     const auto acts = r.tables("action");
     for (std::size_t a = 0; a < acts.size(); ++a) {
@@ -379,13 +385,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = section("damping", nullptr)) {
     Reader r(*t, source, "damping");
-    if (r.has("local_alpha") && !sc.has("local_damping"))
-      r.fail("local_alpha", "given but effect \"local_damping\" is not in scene.effects");
-    if (r.has("viscous_rate") && !sc.has("viscous_damping"))
-      r.fail("viscous_rate", "given but effect \"viscous_damping\" is not in scene.effects");
-    sc.damping.local_alpha = r.number("local_alpha", sc.damping.local_alpha, 0.0, 0.99);
-    sc.damping.viscous_rate = r.quantity("viscous_rate", Dimension::Rate, sc.damping.viscous_rate, 0, 1e3, "1/ps");
-    r.finish();
+    read_damping(r, sc, sc.damping.local_alpha, sc.damping.viscous_rate);
   }
   if (const toml::table* t = section("time", nullptr)) {
     Reader r(*t, source, "time");
