@@ -5,7 +5,7 @@
 # Idempotent: a second call only checks and returns.
 #
 #   CNTDEM_DEPS_DIR   where Kokkos is built/installed (default ~/.cache/cntdem)
-#   Kokkos_ROOT       an installed Kokkos to use instead (find_package finds it)
+#   Kokkos_ROOT       an installed Kokkos (3.4 or 4.x, with OpenMP) to use instead
 set -euo pipefail
 
 DEPS_DIR=${CNTDEM_DEPS_DIR:-$HOME/.cache/cntdem}
@@ -27,13 +27,26 @@ if [ -n "$missing" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing >/dev/null
 fi
 
-# An installed Kokkos (e.g. 4.x via Kokkos_ROOT) wins.
-if [ -n "${Kokkos_ROOT:-}" ] && [ -d "$Kokkos_ROOT" ]; then
-  log "using Kokkos_ROOT=$Kokkos_ROOT"; exit 0
+# The Kokkos to build against is recorded in $DEPS_DIR/kokkos_root for
+# scripts/build.sh. An installed one wins: Kokkos_ROOT, or one that CMake
+# would find under CMAKE_PREFIX_PATH, /usr/local or /opt, if it has OpenMP
+# (Debian's libtrilinos-kokkos-dev is Serial-only and is skipped).
+mkdir -p "$DEPS_DIR"
+record() { echo "$1" > "$DEPS_DIR/kokkos_root"; }
+if [ -n "${Kokkos_ROOT:-}" ]; then
+  [ -d "$Kokkos_ROOT" ] || { echo "[setup] error: Kokkos_ROOT=$Kokkos_ROOT is not a folder" >&2; exit 1; }
+  log "using Kokkos_ROOT=$Kokkos_ROOT"; record "$Kokkos_ROOT"; exit 0
 fi
 if [ -f "$KOKKOS_PREFIX/.complete" ]; then
-  exit 0
+  record "$KOKKOS_PREFIX"; exit 0
 fi
+for base in ${CMAKE_PREFIX_PATH//:/ } /usr/local /opt/kokkos /opt; do
+  cfg=$(find "$base" -maxdepth 5 -name KokkosConfigCommon.cmake 2>/dev/null | head -n 1 || true)
+  if [ -n "$cfg" ] && grep -q "OPENMP" "$cfg"; then
+    prefix=$(cd "$(dirname "$cfg")/../../.." && pwd)
+    log "using the installed Kokkos at $prefix"; record "$prefix"; exit 0
+  fi
+done
 
 # Add deb-src entries derived from the machine's own Debian entries (never a
 # hard-coded mirror): copy each deb822 stanza signed by the Debian archive key
@@ -83,4 +96,5 @@ cmake -S kokkos-3.4.01 -B build-kokkos-openmp -DCMAKE_BUILD_TYPE=Release \
 cmake --build build-kokkos-openmp -j"$(nproc)" >/dev/null
 cmake --install build-kokkos-openmp >/dev/null
 touch "$KOKKOS_PREFIX/.complete"
+record "$KOKKOS_PREFIX"
 log "Kokkos ready"
