@@ -15,6 +15,7 @@ and prints the paths written. Works on a file that is still being written.
 """
 
 import argparse
+import json
 import pathlib
 import sys
 
@@ -89,7 +90,7 @@ def label(name, unit):
     return f"{name} [{unit}]" if unit else name
 
 
-def plot_energy(f, title, path):
+def plot_energy(f, title, path, stages):
     series = read_observables(f)
     if not series:
         print("plot_run: no /observables in the file; energy_history.png not written",
@@ -117,6 +118,8 @@ def plot_energy(f, title, path):
             ax.set_ylabel(label(members[0][0], members[0][1]))
         ax.set_title(panel, fontsize="medium")
         ax.grid(alpha=0.3)
+        for st in stages[1:]:  # stage boundaries
+            ax.axvline(st["start_time_ps"], color="0.5", lw=0.8, ls="--")
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
     for ax in axes[-1]:
@@ -159,7 +162,7 @@ def draw_frame(ax, xy_nm, radius_nm, tube_radius_nm):
     ax.set_aspect("equal")
 
 
-def plot_configuration(f, title, path):
+def plot_configuration(f, title, path, stages):
     position = f.get(f"{PARTICLES}/position")
     if position is None or position["value"].shape[0] == 0:
         print("plot_run: no frames in the file; configuration.png not written", file=sys.stderr)
@@ -167,7 +170,14 @@ def plot_configuration(f, title, path):
     steps = position["step"][()]
     times = position["time"][()]
     last = min(position["value"].shape[0], len(steps), len(times)) - 1
-    shown = (("initial", 0), ("final", last))
+    shown = [("initial", 0)]
+    # With a staged protocol, also the state each later stage starts from
+    # (for the ring: the directly bent loop, the top panel of the paper's Fig. 2).
+    for st in stages[1:]:
+        at = np.flatnonzero(steps[:last + 1] == st["first_step"])
+        if len(at) and 0 < at[0] < last:
+            shown.append((f"start of stage '{st['name']}'", int(at[0])))
+    shown.append(("final", last))
     xyz = {k: position["value"][k] for _, k in shown}
     radius = f[f"{PARTICLES}/radius"][()] / 10.0
     tube_radius = f[f"{PARTICLES}/tube_radius"][()] / 10.0
@@ -184,7 +194,9 @@ def plot_configuration(f, title, path):
     # Panels shaped like the data, so that a long thin system is not a strip.
     width = 9.0
     height = float(np.clip(width * (hi[1] - lo[1]) / (hi[0] - lo[0]), 1.2, 7.0))
-    fig, axes = plt.subplots(2, 1, figsize=(width + 1.2, 2 * height + 1.8), layout="constrained")
+    fig, axes = plt.subplots(len(shown), 1, figsize=(width + 1.2, len(shown) * height + 1.8),
+                             layout="constrained", squeeze=False)
+    axes = axes[:, 0]
     for ax, (which, k) in zip(axes, shown):
         draw_frame(ax, xy[k], radius, tube_radius)
         ax.set_xlim(lo[0], hi[0])
@@ -196,6 +208,16 @@ def plot_configuration(f, title, path):
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path
+
+
+def read_stages(outdir):
+    """Stages of the run from run.json (first_step, start_time_ps), if any."""
+    try:
+        with open(outdir / "run.json") as fh:
+            stages = json.load(fh).get("stages", [])
+        return [st for st in stages if "first_step" in st and "start_time_ps" in st]
+    except (OSError, ValueError):
+        return []
 
 
 def main():
@@ -212,8 +234,9 @@ def main():
         sys.exit(f"plot_run: cannot open {h5_path}: {e}")
     with f:
         title = scene_name(f, h5_path.stem)
-        written = [plot_energy(f, title, args.outdir / "energy_history.png"),
-                   plot_configuration(f, title, args.outdir / "configuration.png")]
+        stages = read_stages(args.outdir)
+        written = [plot_energy(f, title, args.outdir / "energy_history.png", stages),
+                   plot_configuration(f, title, args.outdir / "configuration.png", stages)]
     written = [p for p in written if p is not None]
     for p in written:
         print(p)

@@ -179,8 +179,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     write_record();
   }
 
+  long last_frame_step = -1;
   auto write_frame = [&]() {
-    if (!out.h5 && !out.dump) return;
+    if ((!out.h5 && !out.dump) || sim.step_count() == last_frame_step) return;
+    last_frame_step = sim.step_count();
     const HostState hs = sim.download();
     io::Frame fr;
     fr.step = sim.step_count();
@@ -233,12 +235,14 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     for (const auto& st : scene.stages) {
       sim.begin_stage(st);
       const long start = sim.step_count();
+      const double start_time = sim.time();
       std::string why = "steps";
       for (long k = 0; k < st.steps; ++k) {
         sim.compute_forces();
         const long step = sim.step_count();
         const bool check = (step % check_every == 0) || k == 0;
-        if (step % frame_every == 0) write_frame();
+        // a frame at every stage start too, so pictures can show each stage's state
+        if (step % frame_every == 0 || k == 0) write_frame();
         if (check) {
           sim.check_health();
           last = sim.thermo();
@@ -252,7 +256,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         }
         sim.advance();
       }
-      stages.push_back({{"name", st.name}, {"steps", sim.step_count() - start}, {"ended_by", why}});
+      stages.push_back({{"name", st.name},
+                        {"first_step", start},
+                        {"start_time_ps", start_time},
+                        {"steps", sim.step_count() - start},
+                        {"ended_by", why}});
     }
     // Final state: forces at the final positions (a no-op when the loop
     // stopped right after computing them), a last frame and thermo line.
