@@ -40,17 +40,18 @@ struct ParallelBondIncremental {
 
     // Carry the stored in-plane vectors with the contact frame: tilt from the
     // old normal to the new one, then the mean spin of the two ends about it.
-    const Vec3<double> axis = cross(old.normal, n);
-    const double s_ang = norm(axis);
-    if (s_ang > 1e-14) {
-      const double ang = math::atan2(s_ang, dot(old.normal, n));
-      const Vec3<double> kaxis = axis * (1.0 / s_ang);
-      m.shear_force = rotate_about(m.shear_force, kaxis, ang);
-      m.bend_moment = rotate_about(m.bend_moment, kaxis, ang);
+    const Vec3<double> tilt = cross(old.normal, n);
+    const double c_tilt = dot(old.normal, n);
+    // (a flip of more than 120 degrees in one step only happens once a run is
+    // already unstable: the vectors are then left as they are, not divided by ~0)
+    if (c_tilt > -0.5) {
+      m.shear_force = rotate_between(m.shear_force, tilt, c_tilt);
+      m.bend_moment = rotate_between(m.bend_moment, tilt, c_tilt);
     }
     const double spin = 0.5 * dot(k.wi + k.wj, n) * dt;
-    m.shear_force = rotate_about(m.shear_force, n, spin);
-    m.bend_moment = rotate_about(m.bend_moment, n, spin);
+    const double cs = math::cos(spin), ss = math::sin(spin);
+    m.shear_force = rotate_about(m.shear_force, n, cs, ss);
+    m.bend_moment = rotate_about(m.bend_moment, n, cs, ss);
     // Keep them exactly in the plane (round-off would otherwise accumulate).
     m.shear_force -= n * dot(m.shear_force, n);
     m.bend_moment -= n * dot(m.bend_moment, n);

@@ -65,10 +65,15 @@ template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotation_vector(Quat<T> q) {
   const T angle = T(2) * math::atan2(s, q.w);
   return u * (angle / s);
 }
-// Rodrigues rotation of v about the unit axis k by angle.
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate_about(const Vec3<T>& v, const Vec3<T>& k, T angle) {
-  const T c = math::cos(angle), s = math::sin(angle);
+// Rodrigues rotation of v about the unit axis k by the angle whose cosine and
+// sine are c and s.
+template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate_about(const Vec3<T>& v, const Vec3<T>& k, T c, T s) {
   return v * c + cross(k, v) * s + k * (dot(k, v) * (T(1) - c));
+}
+// The smallest rotation taking unit vector a to unit vector b, applied to v,
+// given k = a x b and c = a . b (exact, no trigonometry; a != -b).
+template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate_between(const Vec3<T>& v, const Vec3<T>& k, T c) {
+  return v * c + cross(k, v) + k * (dot(k, v) / (T(1) + c));
 }
 
 }  // namespace cntdem
