@@ -18,11 +18,12 @@ find_package(nlohmann_json REQUIRED)
 find_package(tomlplusplus REQUIRED)
 message(STATUS "Kokkos ${Kokkos_VERSION}, devices: ${Kokkos_DEVICES}")
 
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE CNTDEM_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CNTDEM_GIT_HASH)
-  set(CNTDEM_GIT_HASH "unknown")
-endif()
+# The git hash is taken at every build, not only at configure time.
+add_custom_target(cntdem_git_hash
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CMAKE_BINARY_DIR}/generated/git_hash.cpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_hash.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_hash.cpp
+  COMMENT "git hash")
 
 # The paper's ring scene is compiled in, so `cntdem run` needs no file.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/ring.toml)
@@ -56,6 +57,7 @@ add_library(cntdem_core STATIC
   src/build/system_builder.cpp
   src/analysis/ring_analysis.cpp
   src/run/run_environment.cpp
+  ${CMAKE_BINARY_DIR}/generated/git_hash.cpp
   src/run/kokkos_runtime.cpp
   src/run/runner.cpp
   src/run/backend_serial.cpp
@@ -64,8 +66,9 @@ target_include_directories(cntdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SO
                            ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cntdem_core PUBLIC cntdem_params cntdem_io Kokkos::kokkos Eigen3::Eigen
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+add_dependencies(cntdem_core cntdem_git_hash)
 target_compile_definitions(cntdem_core PUBLIC
-  CNTDEM_GIT_HASH="${CNTDEM_GIT_HASH}" CNTDEM_VERSION="${PROJECT_VERSION}"
+  CNTDEM_VERSION="${PROJECT_VERSION}"
   CNTDEM_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools" CNTDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(cntdem_core PRIVATE -Wall -Wextra)
 

@@ -4,15 +4,13 @@
 #include <ctime>
 #include <fstream>
 
-#ifndef CNTDEM_GIT_HASH
-#define CNTDEM_GIT_HASH "unknown"
-#endif
 #ifndef CNTDEM_VERSION
 #define CNTDEM_VERSION "0.0.0"
 #endif
 
 namespace cntdem {
-std::string git_hash() { return CNTDEM_GIT_HASH; }
+const char* build_git_hash();  // generated at build time (cmake/git_hash.cmake)
+std::string git_hash() { return build_git_hash(); }
 std::string program_version() { return CNTDEM_VERSION; }
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
