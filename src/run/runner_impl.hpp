@@ -114,6 +114,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["scene"] = {{"name", scene.name}, {"source", scene.source}};
   rec["backend"] = backend;
   rec["threads"] = ExecSpace().concurrency();
+  rec["kokkos_version"] = std::to_string(KOKKOS_VERSION / 10000) + "." + std::to_string(KOKKOS_VERSION / 100 % 100) + "." +
+                          std::to_string(KOKKOS_VERSION % 100);
   rec["device"] = cpu_model();
   rec["elements"] = host.n;
   rec["bonds"] = host.bonds.size();
@@ -145,6 +147,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     {
       std::ofstream f(dir + "/scene.toml");
       f << scene.text;
+    }
+    {
+      // the Kokkos build and runtime configuration, for the record
+      std::ofstream f(dir + "/kokkos_configuration.txt");
+      Kokkos::print_configuration(f, true);
     }
     auto& st = out.statics;
     st.n = host.n;

@@ -118,6 +118,9 @@ class Simulation {
       stages_.push_back(std::move(v));
     }
     set_damping(-1, -1);
+    double rmin = 1e300;
+    for (const auto& p : host.types) rmin = std::min(rmin, p.radius);
+    torque_scale_ = 1.0 / rmin;
   }
 
   double dt() const { return dt_; }
@@ -212,7 +215,7 @@ class Simulation {
     else
       timers_.time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s_, dt_, damping_); });
     ++step_;
-    time_ += dt_;
+    time_ = step_ * dt_;  // no accumulated round-off
   }
 
   void step() {
@@ -229,9 +232,7 @@ class Simulation {
       if (st->label() == "vdw") t.vdw_energy = st->energy();
     }
     t.obs = measure(s_);
-    double rmin = 1e300;
-    for (const auto& p : host_.types) rmin = std::min(rmin, p.radius);
-    t.torque_scale = 1.0 / rmin;
+    t.torque_scale = torque_scale_;
     return t;
   }
 
@@ -371,6 +372,7 @@ class Simulation {
   double time_ = 0;
   bool first_evaluation_ = true;
   long forces_step_ = -1;
+  double torque_scale_ = 0;
   std::vector<std::unique_ptr<ForceStage<ExecSpace>>> stages_;
   VdwStage<ExecSpace>* vdw_ = nullptr;
   Damping damping_;
