@@ -312,6 +312,9 @@ void read_stages(Reader& root, Scene& sc) {
     for (std::size_t a = 0; a < acts.size(); ++a) {
       Reader ar(*acts[a], root.file(), r.path("action[" + std::to_string(a) + "]"));
       s.actions.push_back(read_action(ar, sc));
+      // the helix path starts from the tube exactly as built
+      if (s.actions.back().type == "bend_loop" && k > 0)
+        ar.fail("type", "bend_loop must be in the first stage: it starts from the straight tube as built");
     }
     r.finish();
     sc.stages.push_back(s);
