@@ -122,7 +122,9 @@ int cmd_run(const std::vector<std::string>& args) {
         if (rec.contains("analysis")) std::cout << "analysis: " << rec["analysis"].dump(2) << "\n";
       }
     } catch (const std::exception& e) {
-      std::cerr << "cntdem: run failed: " << e.what() << "\n(outputs so far are in " << opts.out_dir << ")\n";
+      std::cerr << "cntdem: run failed: " << e.what() << "\n";
+      if (std::filesystem::exists(opts.out_dir + "/run.json"))
+        std::cerr << "(outputs so far are in " << opts.out_dir << ")\n";
       rc = 1;
     }
     finalize_kokkos();

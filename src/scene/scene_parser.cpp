@@ -30,7 +30,11 @@ class Reader {
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw SceneError(file_, path(key), what);
   }
-  bool has(const std::string& key) const { return t_.contains(key); }
+  // Asking about a key makes it a known key of this table.
+  bool has(const std::string& key) {
+    seen_.insert(key);
+    return t_.contains(key);
+  }
 
   const toml::node* get(const std::string& key) {
     seen_.insert(key);
