@@ -59,8 +59,6 @@ class NeighborList {
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
   long builds() const { return builds_; }
   long pairs() const { return total_; }
-  const NeighborParams& params() const { return p_; }
-  int cells() const { return ncell_[0] * ncell_[1] * ncell_[2]; }
 
  private:
   void build_cells(const S& s) {
@@ -93,8 +91,6 @@ class NeighborList {
       if (total <= cap) break;
       h *= 1.25;
     }
-    h_ = h;
-    for (int d = 0; d < 3; ++d) lo_[d] = lo[d];
     const int nc = ncell_[0] * ncell_[1] * ncell_[2];
     if (static_cast<int>(cell_start_.extent(0)) != nc + 1) {
       cell_start_ = Kokkos::View<int*, mem>("cntdem::nlist::cell_start", nc + 1);
@@ -225,8 +221,6 @@ class NeighborList {
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;
   Kokkos::View<int*, mem> offsets_, row_count_, neighbors_;
   int ncell_[3] = {1, 1, 1};
-  double lo_[3] = {0, 0, 0};
-  double h_ = 0;
   long builds_ = 0;
   long total_ = 0;
 };

@@ -137,17 +137,7 @@ class VdwNearest {
         KOKKOS_LAMBDA(const int i, double& acc) { acc += en(i); }, e);
     return e;
   }
-  long active_pairs() const {
-    long c = 0;
-    auto nch = n_choice_;
-    Kokkos::parallel_reduce(
-        "cntdem::vdw::count_choices", policy(0, static_cast<int>(nch.extent(0))),
-        KOKKOS_LAMBDA(const int i, long& acc) { acc += nch(i); }, c);
-    return c;
-  }
   const Kokkos::View<int*, mem>& choice_count() const { return n_choice_; }
-  const Kokkos::View<int* [kMaxChoices], mem>& choices() const { return choice_j_; }
-  const Kokkos::View<double*, mem>& element_energy() const { return energy_; }
 
  private:
   VdwEq1 law_;
