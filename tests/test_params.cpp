@@ -28,7 +28,7 @@ const double kInf = std::numeric_limits<double>::infinity();
 
 // ---------------------------------------------------------------- constants
 TEST(Constants, UnitConversionsAreConsistent) {
-  // The hard-coded time unit must equal 1/sqrt(9648.533212) to double precision.
+  // The hard-coded time unit must equal 1/sqrt(accel) to double precision.
   EXPECT_NEAR(c::ps_per_sqrt_amu_A2_per_eV, 1.0 / std::sqrt(c::accel_A_ps2_per_eV_A_amu), 1e-15);
   EXPECT_NEAR(c::eV_A2_per_N_m, 0.0624150907, 1e-10);  // 1 N/m in eV/A^2
   EXPECT_NEAR(c::graphene_surface_shear / c::eV_A2_per_N_m, 156.06, 1e-9);  // 459 GPa * 3.4 A

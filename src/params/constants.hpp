@@ -15,11 +15,14 @@ inline constexpr double eV_A3_per_GPa = 1.0 / GPa_per_eV_A3;
 inline constexpr double eV_A2_per_N_m = 1.0 / (elementary_charge_C * 1.0e20);
 inline constexpr double A_per_um = 1.0e4;
 inline constexpr double fs_per_ps = 1.0e3;
-// F/m: 1 eV/(A amu) = 9648.533212 A/ps^2 (e / (amu * 1e-20 m^2/A^2) * 1e-24 s^2/ps^2)
-inline constexpr double accel_A_ps2_per_eV_A_amu = 9648.533212;
-// Time unit implied by (amu, A, eV): sqrt(amu A^2 / eV) = 1/sqrt(9648.533212) ps ~ 10.18 fs.
-// (Not constexpr-computable via std::sqrt in C++17; value = 1/sqrt(9648.533212).)
-inline constexpr double ps_per_sqrt_amu_A2_per_eV = 0.010180505712693123;
+// F/m: 1 eV/(A amu) = e/amu * 1e-4 A/ps^2 = 9648.5332157 A/ps^2 with the CODATA 2018
+// amu = 1.66053906660e-27 kg (the often quoted 9648.533212 is F/(1 g/mol), 3.5e-10 off).
+// Used by the kernels (kernels/units.hpp).
+inline constexpr double amu_kg = 1.66053906660e-27;
+inline constexpr double accel_A_ps2_per_eV_A_amu = elementary_charge_C / amu_kg * 1.0e-4;
+// Time unit implied by (amu, A, eV): sqrt(amu A^2 / eV) = 1/sqrt(9648.5332157) ps ~ 10.18 fs.
+// (Not constexpr-computable via std::sqrt in C++17; tested against 1/sqrt(accel).)
+inline constexpr double ps_per_sqrt_amu_A2_per_eV = 0.010180505710759414;
 
 // ---- carbon / graphene ----
 // The paper counts 12 amu per atom (240 atoms -> 2880 amu); natural carbon (12.011) would give 2882.6.

@@ -1,5 +1,7 @@
 #include "scene/quantity.hpp"
 
+#include "params/constants.hpp"
+
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -17,10 +19,11 @@ const UnitTable& table(Dimension d) {
   static const UnitTable time{{"fs", 1e-3}, {"ps", 1.0}, {"ns", 1e3}};
   static const UnitTable energy{{"eV", 1.0}, {"meV", 1e-3}};
   // 1 eV/A = 1.602176634 nN
-  static const UnitTable force{{"eV/A", 1.0}, {"eV/Å", 1.0}, {"nN", 1.0 / 1.602176634}, {"pN", 1e-3 / 1.602176634}};
+  constexpr double nN = 1e-9 / (constants::elementary_charge_C * 1e10);  // 1 nN in eV/A
+  static const UnitTable force{{"eV/A", 1.0}, {"eV/Å", 1.0}, {"nN", nN}, {"pN", 1e-3 * nN}};
   static const UnitTable velocity{{"A/ps", 1.0}, {"Å/ps", 1.0}, {"nm/ps", 10.0}, {"m/s", 0.01}};
   static const UnitTable angular{{"rad/ps", 1.0}, {"rad/ns", 1e-3}, {"deg/ps", M_PI / 180.0}};
-  static const UnitTable moment{{"eV", 1.0}, {"nN*nm", 10.0 / 1.602176634}};
+  static const UnitTable moment{{"eV", 1.0}, {"nN*nm", 10.0 * nN}};
   static const UnitTable rate{{"1/ps", 1.0}, {"1/ns", 1e-3}, {"1/fs", 1e3}};
   switch (d) {
     case Dimension::Length: return length;
