@@ -90,3 +90,29 @@ TYPED_TEST(ShortRunReference, MatchesStoredEnergiesForcesTorques) {
   compare(ref[0], got[0], 1e-12);
   compare(ref[1], got[1], 1e-8);
 }
+
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+// Force sums are gathered per element in a fixed order (no atomics), so the
+// threaded backend reproduces the serial one bit for bit, step after step.
+TEST(BackendParity, OpenMPEqualsSerialBitwiseAfter200Steps) {
+  const Scene sc = parse_scene(kScene, "reference");
+  HostSystem h = build_system(sc);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd(0, 1);
+  for (auto& v : h.v) v = 3.0 * nd(rng);
+  for (auto& w : h.omega) w = 0.03 * nd(rng);
+  auto run = [&](auto tag) {
+    using E = decltype(tag);
+    Simulation<E> sim(sc, h);
+    sim.begin_stage(sc.stages[0]);
+    for (int k = 0; k < 200; ++k) sim.step();
+    sim.compute_forces();
+    return sim.download();
+  };
+  const HostState a = run(Kokkos::Serial{}), b = run(Kokkos::OpenMP{});
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.force, b.force);
+  EXPECT_EQ(a.torque, b.torque);
+}
+#endif
