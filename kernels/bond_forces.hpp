@@ -26,10 +26,12 @@ class BondForces {
     auto x = s.x;
     auto ends = s.bond_ends;
     auto normal = normal_;
+    const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         "cntdem::bond::init", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
-          const double dx = x(j, 0) - x(i, 0), dy = x(j, 1) - x(i, 1), dz = x(j, 2) - x(i, 2);
+          double dx = x(j, 0) - x(i, 0), dy = x(j, 1) - x(i, 1), dz = x(j, 2) - x(i, 2);
+          box.minimum_image(dx, dy, dz);
           const double l = math::sqrt(dx * dx + dy * dy + dz * dz);
           normal(b, 0) = dx / l;
           normal(b, 1) = dy / l;
@@ -47,6 +49,7 @@ class BondForces {
     auto fn = normal_force_, tw = twist_;
     auto fj = force_j_, mj = moment_j_, xc = contact_;
     auto energy = energy_;
+    const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         "cntdem::bond::parallel_bond_incremental", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
         KOKKOS_LAMBDA(const int b) {
@@ -59,7 +62,8 @@ class BondForces {
           m.bend_moment = {bend(b, 0), bend(b, 1), bend(b, 2)};
           BondKinematics k;
           k.xi = {x(i, 0), x(i, 1), x(i, 2)};
-          k.xj = {x(j, 0), x(j, 1), x(j, 2)};
+          // end j as seen from end i: the bond may cross a periodic boundary
+          k.xj = k.xi + box.minimum_image(Vec3<double>{x(j, 0), x(j, 1), x(j, 2)} - k.xi);
           k.vi = {v(i, 0), v(i, 1), v(i, 2)};
           k.vj = {v(j, 0), v(j, 1), v(j, 2)};
           k.wi = {w(i, 0), w(i, 1), w(i, 2)};
@@ -88,6 +92,7 @@ class BondForces {
     auto x = s.x, f = s.force, t = s.torque;
     auto offsets = s.incidence_offsets, inc = s.incidence;
     auto fj = force_j_, mj = moment_j_, xc = contact_;
+    const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         "cntdem::bond::gather", Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int e) {
           const Vec3<double> xe{x(e, 0), x(e, 1), x(e, 2)};
@@ -97,7 +102,7 @@ class BondForces {
             const double sign = (inc(k) & 1) ? 1.0 : -1.0;  // end j gets +, end i gets -
             const Vec3<double> fb = Vec3<double>{fj(b, 0), fj(b, 1), fj(b, 2)} * sign;
             const Vec3<double> mb = Vec3<double>{mj(b, 0), mj(b, 1), mj(b, 2)} * sign;
-            const Vec3<double> lever = Vec3<double>{xc(b, 0), xc(b, 1), xc(b, 2)} - xe;
+            const Vec3<double> lever = box.minimum_image(Vec3<double>{xc(b, 0), xc(b, 1), xc(b, 2)} - xe);
             fe += fb;
             te += mb + cross(lever, fb);
           }

@@ -134,6 +134,7 @@ class NeighborList {
     Kokkos::View<int*, mem> tube, index, cell_of, start, sorted;
     int n0, n1, n2, excl;
     double rc2;
+    PeriodicBox box;
     KOKKOS_INLINE_FUNCTION void operator()(const int i, Visit& visit) const {
       const int c = cell_of(i);
       const int c0 = c / (n1 * n2), c1 = (c / n2) % n1, c2 = c % n2;
@@ -150,7 +151,8 @@ class NeighborList {
                 const int di = index(j) - ii;
                 if ((di < 0 ? -di : di) < excl) continue;
               }
-              const double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+              double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+              box.minimum_image(dx, dy, dz);
               if (dx * dx + dy * dy + dz * dz < rc2) visit(j);
             }
           }
@@ -170,7 +172,7 @@ class NeighborList {
     const int n = s.n;
     RowWalker<Counter> wc{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
                           ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
-                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin)};
+                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), s.box};
     auto row_count = row_count_;
     Kokkos::parallel_for(
         "cntdem::nlist::count_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
@@ -196,7 +198,7 @@ class NeighborList {
     auto nb = neighbors_;
     RowWalker<Writer> ww{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
                          ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
-                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin)};
+                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), s.box};
     Kokkos::parallel_for(
         "cntdem::nlist::fill_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
           Writer w{nb.data() + offsets(i)};

@@ -3,6 +3,8 @@
 // memory space of the execution space the simulation runs on.
 #include <Kokkos_Core.hpp>
 
+#include "periodic_box.hpp"
+
 namespace cntdem {
 
 // Bit masks of kinematically driven degrees of freedom (velocity is set by a
@@ -20,6 +22,7 @@ struct SystemState {
 
   int n = 0;        // elements
   int n_bonds = 0;  // parallel bonds
+  PeriodicBox box;  // pair displacements go through box.minimum_image
 
   // element state
   Vec x, v, omega, force, torque;

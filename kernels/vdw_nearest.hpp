@@ -44,13 +44,14 @@ class VdwNearest {
     auto energy = energy_;
     auto overflow = overflow_;
     const VdwEq1 law = law_;
+    const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_choose", policy(0, s.n), KOKKOS_LAMBDA(const int i) {
           const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
           int nc = 0;
           double e = 0;
           int best = -1, prev = -2;
-          double best_r2 = 0;
+          double best_r2 = 0, best_dx = 0, best_dy = 0, best_dz = 0;  // d = x_best - x_i
           // closes the current run: records the nearest element of it
           auto close_run = [&]() {
             if (best < 0) return;
@@ -58,9 +59,9 @@ class VdwNearest {
               double V, g;
               law.pair(best_r2, V, g);
               cj(i, nc) = best;
-              cf(i, nc, 0) = 0.5 * g * (xi - x(best, 0));
-              cf(i, nc, 1) = 0.5 * g * (yi - x(best, 1));
-              cf(i, nc, 2) = 0.5 * g * (zi - x(best, 2));
+              cf(i, nc, 0) = -0.5 * g * best_dx;
+              cf(i, nc, 1) = -0.5 * g * best_dy;
+              cf(i, nc, 2) = -0.5 * g * best_dz;
               e += 0.5 * V;
               ++nc;
             } else {
@@ -70,7 +71,8 @@ class VdwNearest {
           };
           for (int k = offsets(i); k < offsets(i + 1); ++k) {
             const int j = nb(k);
-            const double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+            double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+            box.minimum_image(dx, dy, dz);
             const double r2 = dx * dx + dy * dy + dz * dz;
             if (r2 >= law.cutoff2) {  // out of range: ends the run
               close_run();
@@ -81,6 +83,9 @@ class VdwNearest {
             if (best < 0 || r2 < best_r2) {
               best = j;
               best_r2 = r2;
+              best_dx = dx;
+              best_dy = dy;
+              best_dz = dz;
             }
             prev = j;
           }
