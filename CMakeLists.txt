@@ -34,6 +34,7 @@ configure_file(${CMAKE_SOURCE_DIR}/src/scene/builtin_ring.hpp.in ${CMAKE_BINARY_
 add_library(cntdem_params STATIC
   src/params/quadrature.cpp
   src/params/vdw_integrals.cpp
+  src/params/vdw_eq2_table.cpp
   src/params/chirality.cpp
   src/params/tube_params.cpp
   src/params/params_report.cpp

@@ -42,6 +42,13 @@ struct VdwEq1 {
     }
   }
 
+  // Centre distance L: energy and dV/dL (the interface every law shares, see vdw_taper.hpp).
+  KOKKOS_INLINE_FUNCTION void energy_at(double L, double& V, double& dVdL) const {
+    double dV;
+    energy(L / r - 2.0, V, dV);
+    dVdL = dV / r;
+  }
+
   // Pair at squared centre distance r2 (< cutoff2): energy, and the factor g
   // such that the force on element i is g * (x_i - x_j).
   KOKKOS_INLINE_FUNCTION void pair(double r2, double& V, double& g) const {

@@ -9,6 +9,9 @@
 // they put on it; (2) each element adds its own choices and the reactions of
 // the neighbours that chose it (rows are symmetric). Sums run in a fixed
 // order, so results are identical on every backend and thread count.
+//
+// Law: the contact law evaluator (VdwEq1, VdwEq2Tabulated, VdwTapered<...>), anything with
+// cutoff2 and pair(r2, V, g); the loop is the same for all of them.
 #include "neighbor_list.hpp"
 #include "vdw_law.hpp"
 
@@ -17,7 +20,7 @@
 
 namespace cntdem {
 
-template <class ExecSpace>
+template <class ExecSpace, class Law = VdwEq1>
 class VdwNearest {
  public:
   static constexpr int kMaxChoices = 32;  // runs per element; a hexagonal bundle needs 18
@@ -25,7 +28,7 @@ class VdwNearest {
   using mem = typename S::mem_space;
   using policy = Kokkos::RangePolicy<ExecSpace>;
 
-  VdwNearest(const S& s, const VdwEq1& law)
+  VdwNearest(const S& s, const Law& law)
       : law_(law),
         n_choice_("cntdem::vdw::n_choice", s.n),
         choice_j_("cntdem::vdw::choice_j", s.n),
@@ -43,7 +46,7 @@ class VdwNearest {
     auto cf = choice_f_;
     auto energy = energy_;
     auto overflow = overflow_;
-    const VdwEq1 law = law_;
+    const Law law = law_;
     const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_choose", policy(0, s.n), KOKKOS_LAMBDA(const int i) {
@@ -143,9 +146,10 @@ class VdwNearest {
     return e;
   }
   const Kokkos::View<int*, mem>& choice_count() const { return n_choice_; }
+  const Kokkos::View<int*, mem>& contact_count() const { return n_choice_; }
 
  private:
-  VdwEq1 law_;
+  Law law_;
   Kokkos::View<int*, mem> n_choice_;
   Kokkos::View<int* [kMaxChoices], mem> choice_j_;
   Kokkos::View<double* [kMaxChoices][3], mem> choice_f_;
