@@ -57,6 +57,7 @@ add_library(cntdem_core STATIC
   src/scene/builtin_scenes.cpp
   src/build/system_builder.cpp
   src/analysis/ring_analysis.cpp
+  src/analysis/vdw_probe.cpp
   src/run/run_environment.cpp
   ${CMAKE_BINARY_DIR}/generated/git_hash.cpp
   src/run/kokkos_runtime.cpp

@@ -8,7 +8,7 @@
 #include "bond_forces.hpp"
 #include "neighbor_list.hpp"
 #include "run/kernel_timers.hpp"
-#include "vdw_nearest.hpp"
+#include "run/vdw_stage.hpp"
 
 namespace cntdem {
 
@@ -41,23 +41,25 @@ class BondStage final : public ForceStage<ExecSpace> {
 template <class ExecSpace>
 class VdwStage final : public ForceStage<ExecSpace> {
  public:
-  VdwStage(const SystemState<ExecSpace>& s, const VdwEq1& law, NeighborParams np) : nlist_(s, np), vdw_(s, law) {}
+  // The pair rule and contact law come from the scene's [vdw] table (see run/vdw_stage.hpp);
+  // the rule may widen the neighbour list's reach before the list is made.
+  VdwStage(const SystemState<ExecSpace>& s, const Scene& sc, const TubeParams& p, NeighborParams np)
+      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np) {}
   std::string label() const override { return "vdw"; }
   void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
     bool rebuild = false;
     timers.time("vdw::displacement_check", [&] { rebuild = nlist_.needs_rebuild(s); });
     if (rebuild) timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
-    timers.time("vdw::nearest_choose", [&] { vdw_.choose(s, nlist_); });
-    timers.time("vdw::nearest_gather", [&] { vdw_.gather(s, nlist_); });
+    pairs_->compute(s, nlist_, timers);
   }
-  double energy() const override { return vdw_.energy(); }
-  void check() const { vdw_.check_overflow(); }
+  double energy() const override { return pairs_->energy(); }
+  void check() const { pairs_->check(); }
   const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
-  const VdwNearest<ExecSpace>& pairs() const { return vdw_; }
+  Kokkos::View<int*, typename ExecSpace::memory_space> contact_count() const { return pairs_->contact_count(); }
 
  private:
+  std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach
   NeighborList<ExecSpace> nlist_;
-  VdwNearest<ExecSpace> vdw_;
 };
 
 }  // namespace cntdem

@@ -85,18 +85,6 @@ inline double choose_time_step(const Scene& sc, const HostSystem& h) {
   return sc.time.dt;
 }
 
-inline VdwEq1 make_vdw_law(const TubeParams& p, double core_switch_D) {
-  VdwEq1 law;
-  law.four_eps = 4.0 * p.eps_prime;
-  law.A = p.A;
-  law.B = p.B;
-  law.r = p.tube_radius;
-  law.cutoff2 = p.cutoff * p.cutoff;
-  law.D_switch = core_switch_D;
-  law.finalize();
-  return law;
-}
-
 template <class ExecSpace>
 class Simulation {
  public:
@@ -108,12 +96,7 @@ class Simulation {
     if (scene.has("bonds") && s_.n_bonds > 0) stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_));
     if (scene.has("vdw")) {
       const TubeParams& p = host.types.at(0);
-      NeighborParams np;
-      np.cutoff = p.cutoff;
-      np.skin = scene.vdw.skin;
-      const double excl = scene.vdw.exclusion > 0 ? scene.vdw.exclusion : 2.0 * p.cutoff;
-      np.exclusion_index = static_cast<int>(std::ceil(excl / p.spacing - 1e-9));
-      auto v = std::make_unique<VdwStage<ExecSpace>>(s_, make_vdw_law(p, scene.vdw.core_switch_D), np);
+      auto v = std::make_unique<VdwStage<ExecSpace>>(s_, scene, p, vdw_neighbor_params(scene, p));
       vdw_ = v.get();
       stages_.push_back(std::move(v));
     }
@@ -259,7 +242,7 @@ class Simulation {
     for (int i = 0; i < s_.n; ++i)
       for (int c = 0; c < 4; ++c) h.q[4 * i + c] = qm(i, c);
     if (vdw_) {
-      auto cm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), vdw_->pairs().choice_count());
+      auto cm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), vdw_->contact_count());
       h.vdw_choice_count.assign(cm.data(), cm.data() + s_.n);
     }
     return h;

@@ -69,10 +69,13 @@ struct Scene {
 
   struct Bonds { std::string formulation = "incremental"; } bonds;
   struct Vdw {
-    std::string rule = "nearest";
+    std::string rule = "nearest"; // nearest (paper) | multi (multiple-neighbour, offset-independent)
+    std::string energy = "eq1";   // eq1 (paper) | eq2 (exact surface integral, tabulated)
+    std::string cutoff = "hard";  // hard (paper) | tapered (C2 switch over taper_width)
+    double taper_width = 0;       // A; 0 = default (20% of the cutoff)
     double skin = 10.0;          // A
     double exclusion = 0;        // A of chain arc; 0 = default (2 x cutoff)
-    double core_switch_D = 0.25; // D below which Eq. (1) continues quadratically
+    double core_switch_D = 0.25; // D below which the law continues quadratically
   } vdw;
   struct Damping {
     double local_alpha = 0.7;    // PFC default

@@ -325,6 +325,16 @@ void read_stages(Reader& root, Scene& sc) {
   }
 }
 
+// The accuracy knobs of the vdW model (docs/vdw_pair_rules.md); the paper's choices are the defaults.
+void read_vdw_accuracy(Reader& r, Scene& sc) {
+  sc.vdw.rule = r.str("rule", "nearest", {"nearest", "multi"});
+  sc.vdw.energy = r.str("energy", "eq1", {"eq1", "eq2"});
+  sc.vdw.cutoff = r.str("cutoff", "hard", {"hard", "tapered"});
+  if (r.has("taper_width") && sc.vdw.cutoff != "tapered") r.fail("taper_width", "given but cutoff is not \"tapered\"");
+  // upper end checked against the tube when the model is built (below cutoff - L0)
+  sc.vdw.taper_width = r.quantity("taper_width", Dimension::Length, 0, 0.1, 1000, "A");
+}
+
 }  // namespace
 
 int Scene::tube_index(const std::string& n) const {
@@ -384,7 +394,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = section("vdw", "vdw")) {
     Reader r(*t, source, "vdw");
-    sc.vdw.rule = r.str("rule", "nearest", {"nearest"});
+    read_vdw_accuracy(r, sc);
     sc.vdw.skin = r.quantity("skin", Dimension::Length, sc.vdw.skin, 0.1, 1000, "A");
     sc.vdw.exclusion = r.quantity("exclusion", Dimension::Length, 0, 0, 1e6, "A");
     sc.vdw.core_switch_D = r.number("core_switch_D", sc.vdw.core_switch_D, 0.05, 0.34);

@@ -1,0 +1,71 @@
+#pragma once
+// Host-side construction of the vdW contact-law evaluators (kernels/vdw_law.hpp,
+// vdw_tabulated.hpp, vdw_taper.hpp) from a tube type's parameters.
+#include <cmath>
+#include <vector>
+
+#include "params/tube_params.hpp"
+#include "params/vdw_eq2_table.hpp"
+#include "vdw_law.hpp"
+#include "vdw_tabulated.hpp"
+#include "vdw_taper.hpp"
+
+namespace cntdem {
+
+// Uniform intervals of the Eq. (2) table between the core switch and the cutoff: 128 keep the
+// interpolation error of each part below ~1e-9 relative (test_vdw_tabulated measures it).
+inline constexpr int kVdwEq2TableIntervals = 128;
+
+inline VdwEq1 make_vdw_law(const TubeParams& p, double core_switch_D) {
+  VdwEq1 law;
+  law.four_eps = 4.0 * p.eps_prime;
+  law.A = p.A;
+  law.B = p.B;
+  law.r = p.tube_radius;
+  law.cutoff2 = p.cutoff * p.cutoff;
+  law.D_switch = core_switch_D;
+  law.finalize();
+  return law;
+}
+
+// Eq. (2) tabulated over [core_switch_D, cutoff] and uploaded to MemSpace.
+template <class MemSpace>
+VdwEq2Tabulated<MemSpace> make_vdw_eq2_law(const TubeParams& p, double core_switch_D,
+                                           int intervals = kVdwEq2TableIntervals) {
+  const double D_cut = p.cutoff / p.tube_radius - 2.0;
+  const VdwEq2Table t = tabulate_vdw_eq2(p, core_switch_D, D_cut, intervals);
+  Kokkos::View<double* [8], MemSpace> coef("cntdem::vdw::eq2_table", intervals);
+  auto h = Kokkos::create_mirror_view(coef);
+  for (int k = 0; k < intervals; ++k) {
+    h(k, 0) = t.rep.a[k], h(k, 1) = t.rep.b[k], h(k, 2) = t.rep.c[k], h(k, 3) = t.rep.d[k];
+    h(k, 4) = t.att.a[k], h(k, 5) = t.att.b[k], h(k, 6) = t.att.c[k], h(k, 7) = t.att.d[k];
+  }
+  Kokkos::deep_copy(coef, h);
+  VdwEq2Tabulated<MemSpace> law;
+  law.four_eps = 4.0 * p.eps_prime;
+  law.A = p.A;
+  law.B = p.B;
+  law.r = p.tube_radius;
+  law.cutoff = p.cutoff;
+  law.cutoff2 = p.cutoff * p.cutoff;
+  law.D_switch = core_switch_D;
+  law.inv_h = 1.0 / t.rep.h;
+  law.intervals = intervals;
+  law.coef = coef;
+  vdw_eq2_table_energy(p, t, core_switch_D, law.V_sw, law.dV_sw, law.d2V_sw);
+  return law;
+}
+
+// The law with a C2 taper over the last `width` of its cutoff.
+template <class Law>
+VdwTapered<Law> make_tapered(const Law& law, double cutoff, double width) {
+  VdwTapered<Law> t;
+  t.law = law;
+  t.cutoff = cutoff;
+  t.cutoff2 = cutoff * cutoff;
+  t.L_on = cutoff - width;
+  t.inv_width = 1.0 / width;
+  return t;
+}
+
+}  // namespace cntdem
