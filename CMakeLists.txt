@@ -56,6 +56,7 @@ add_library(cntdem_core STATIC
   src/scene/scene_parser.cpp
   src/scene/builtin_scenes.cpp
   src/build/system_builder.cpp
+  src/build/generators.cpp
   src/analysis/ring_analysis.cpp
   src/analysis/vdw_probe.cpp
   src/run/run_environment.cpp

@@ -5,18 +5,45 @@
 // element id, so that runs of consecutive elements of one tube are contiguous.
 // Rows hold pairs within cutoff + skin; the list is rebuilt when some element
 // has moved more than half the skin since the last build.
+//
+// Periodic directions: positions are folded into the box at every build, the
+// cells tile the box exactly (edge L/n >= cutoff + skin) and the neighbour
+// cells wrap around. With fewer than 3 cells along a periodic direction the
+// walk visits each of them once (not the same cell twice), so with an edge
+// longer than 2 (cutoff + skin) -- required, and checked -- every pair is
+// found exactly once, at its minimum image.
+//
+// Row offsets are 64-bit: a dense bundle at 10^7 elements holds ~3.3e9 pairs
+// within cutoff + skin (README, "Neighbour list size"), beyond int's 2^31.
 #include "system_state.hpp"
 #include "vec3.hpp"
+#include "wrap_positions.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
 
 namespace cntdem {
+
+using NeighborOffset = std::int64_t;  // index into the neighbour array
 
 struct NeighborParams {
   double cutoff = 0;       // interaction cutoff, A
   double skin = 0;         // Verlet skin, A
   int exclusion_index = 0; // same-tube pairs with |index_i - index_j| < this are excluded
 };
+
+// Throws std::invalid_argument unless every periodic edge of the box exceeds
+// twice the list radius, the condition for one image per pair.
+inline void check_box_for_list_radius(const PeriodicBox& box, double list_radius) {
+  static const char* axis = "xyz";
+  for (int c = 0; c < 3; ++c)
+    if (box.periodic[c] && !(box.length[c] > 2.0 * list_radius))
+      throw std::invalid_argument(std::string("periodic box edge along ") + axis[c] + " is " +
+                                  std::to_string(box.length[c]) + " A; it must exceed 2 (cutoff + skin) = " +
+                                  std::to_string(2.0 * list_radius) + " A so that each pair has one minimum image");
+}
 
 template <class ExecSpace>
 class NeighborList {
@@ -33,14 +60,18 @@ class NeighborList {
         offsets_("cntdem::nlist::offsets", s.n + 1),
         row_count_("cntdem::nlist::row_count", s.n) {}
 
+  // Displacement since the build through minimum_image: folding at a build
+  // moves coordinates by a box edge, which is not motion.
   bool needs_rebuild(const S& s) const {
     if (builds_ == 0) return true;
     auto x = s.x, xb = x_build_;
+    const PeriodicBox box = s.box;
     double max2 = 0;
     Kokkos::parallel_reduce(
         "cntdem::nlist::max_displacement", policy(0, s.n),
         KOKKOS_LAMBDA(const int i, double& m) {
-          const double dx = x(i, 0) - xb(i, 0), dy = x(i, 1) - xb(i, 1), dz = x(i, 2) - xb(i, 2);
+          double dx = x(i, 0) - xb(i, 0), dy = x(i, 1) - xb(i, 1), dz = x(i, 2) - xb(i, 2);
+          box.minimum_image(dx, dy, dz);
           const double d2 = dx * dx + dy * dy + dz * dz;
           if (d2 > m) m = d2;
         },
@@ -48,24 +79,42 @@ class NeighborList {
     return std::sqrt(max2) > 0.5 * p_.skin;
   }
 
+  // Folds positions into the periodic box (s.x is written), then bins and
+  // lists; the build positions are taken after folding.
   void build(const S& s) {
+    check_box_for_list_radius(s.box, p_.cutoff + p_.skin);
+    wrap_positions(s);
     build_cells(s);
     build_rows(s);
     Kokkos::deep_copy(x_build_, s.x);
     ++builds_;
   }
 
-  const Kokkos::View<int*, mem>& offsets() const { return offsets_; }
+  const Kokkos::View<NeighborOffset*, mem>& offsets() const { return offsets_; }
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
   long builds() const { return builds_; }
   long pairs() const { return total_; }
+  // cells along x, y, z of the last build
+  int cells(int axis) const { return ncell_[axis]; }
+  // bytes of device memory the list holds (cells, rows, build positions)
+  std::size_t memory_bytes() const {
+    return x_build_.span() * sizeof(double) + (cell_of_.span() + sorted_.span() + cell_start_.span() +
+                                               cell_fill_.span() + row_count_.span() + neighbors_.span()) * sizeof(int) +
+           offsets_.span() * sizeof(NeighborOffset);
+  }
 
  private:
   void build_cells(const S& s) {
     auto x = s.x;
     const int n = s.n;
-    double lo[3], hi[3];
+    const PeriodicBox box = s.box;
+    double lo[3], extent[3];
     for (int d = 0; d < 3; ++d) {
+      if (box.periodic[d]) {  // cells tile the box
+        lo[d] = box.lo[d];
+        extent[d] = box.length[d];
+        continue;
+      }
       Kokkos::MinMaxScalar<double> mm;
       Kokkos::parallel_reduce(
           "cntdem::nlist::bounding_box", policy(0, n),
@@ -76,21 +125,25 @@ class NeighborList {
           },
           Kokkos::MinMax<double>(mm));
       lo[d] = mm.min_val;
-      hi[d] = mm.max_val;
+      extent[d] = mm.max_val - mm.min_val;
     }
     // Cells of edge >= cutoff + skin, so the 27 surrounding cells hold every
     // candidate; coarser when the box is sparse, to bound memory by ~N cells.
+    // Along a periodic direction n = floor(L / h) cells of edge L / n >= h.
     double h = p_.cutoff + p_.skin;
     const double cap = 4.0 * n + 64.0;
     for (;;) {
-      long total = 1;
+      double total = 1;
       for (int d = 0; d < 3; ++d) {
-        ncell_[d] = static_cast<int>(std::floor((hi[d] - lo[d]) / h)) + 1;
+        const double cells = box.periodic[d] ? std::floor(extent[d] / h) : std::floor(extent[d] / h) + 1;
+        ncell_[d] = cells < 1 ? 1 : static_cast<int>(cells);
         total *= ncell_[d];
       }
       if (total <= cap) break;
       h *= 1.25;
     }
+    double inv_edge[3];
+    for (int d = 0; d < 3; ++d) inv_edge[d] = box.periodic[d] ? ncell_[d] / extent[d] : 1.0 / h;
     const int nc = ncell_[0] * ncell_[1] * ncell_[2];
     if (static_cast<int>(cell_start_.extent(0)) != nc + 1) {
       cell_start_ = Kokkos::View<int*, mem>("cntdem::nlist::cell_start", nc + 1);
@@ -98,14 +151,15 @@ class NeighborList {
     }
     auto start = cell_start_, fill = cell_fill_, cell_of = cell_of_, sorted = sorted_;
     Kokkos::deep_copy(fill, 0);
-    const double inv_h = 1.0 / h;
     const double l0 = lo[0], l1 = lo[1], l2 = lo[2];
+    const double i0 = inv_edge[0], i1 = inv_edge[1], i2 = inv_edge[2];
     const int n0 = ncell_[0], n1 = ncell_[1], n2 = ncell_[2];
     Kokkos::parallel_for(
         "cntdem::nlist::count_cells", policy(0, n), KOKKOS_LAMBDA(const int i) {
-          int c0 = static_cast<int>((x(i, 0) - l0) * inv_h);
-          int c1 = static_cast<int>((x(i, 1) - l1) * inv_h);
-          int c2 = static_cast<int>((x(i, 2) - l2) * inv_h);
+          // clamped: round-off at a periodic edge, or the maximum of the bounding box
+          int c0 = static_cast<int>((x(i, 0) - l0) * i0);
+          int c1 = static_cast<int>((x(i, 1) - l1) * i1);
+          int c2 = static_cast<int>((x(i, 2) - l2) * i2);
           c0 = c0 < 0 ? 0 : (c0 >= n0 ? n0 - 1 : c0);
           c1 = c1 < 0 ? 0 : (c1 >= n1 ? n1 - 1 : c1);
           c2 = c2 < 0 ? 0 : (c2 >= n2 ? n2 - 1 : c2);
@@ -127,6 +181,20 @@ class NeighborList {
         });
   }
 
+  // The neighbour cells of cell c along one axis of n cells: `count` cells
+  // from `first` on (indices to be folded by fold_cell). Periodic with n < 3:
+  // all n cells once, since c - 1 and c + 1 would name the same cell.
+  KOKKOS_INLINE_FUNCTION static void cell_span(const int c, const int n, const int periodic, int& first, int& count) {
+    if (periodic) {
+      first = n < 3 ? 0 : c - 1;
+      count = n < 3 ? n : 3;
+    } else {
+      first = c > 0 ? c - 1 : 0;
+      count = (c + 1 < n ? c + 1 : n - 1) - first + 1;
+    }
+  }
+  KOKKOS_INLINE_FUNCTION static int fold_cell(const int a, const int n) { return a < 0 ? a + n : (a >= n ? a - n : a); }
+
   // Visit every candidate j of i within cutoff + skin that is not excluded.
   template <class Visit>
   struct RowWalker {
@@ -140,10 +208,16 @@ class NeighborList {
       const int c0 = c / (n1 * n2), c1 = (c / n2) % n1, c2 = c % n2;
       const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
       const int ti = tube(i), ii = index(i);
-      for (int a = c0 > 0 ? c0 - 1 : 0; a <= (c0 + 1 < n0 ? c0 + 1 : n0 - 1); ++a)
-        for (int b = c1 > 0 ? c1 - 1 : 0; b <= (c1 + 1 < n1 ? c1 + 1 : n1 - 1); ++b)
-          for (int d = c2 > 0 ? c2 - 1 : 0; d <= (c2 + 1 < n2 ? c2 + 1 : n2 - 1); ++d) {
-            const int cc = (a * n1 + b) * n2 + d;
+      int f0, k0, f1, k1, f2, k2;
+      cell_span(c0, n0, box.periodic[0], f0, k0);
+      cell_span(c1, n1, box.periodic[1], f1, k1);
+      cell_span(c2, n2, box.periodic[2], f2, k2);
+      for (int ka = 0; ka < k0; ++ka) {
+        const int a = fold_cell(f0 + ka, n0);
+        for (int kb = 0; kb < k1; ++kb) {
+          const int b = fold_cell(f1 + kb, n1);
+          for (int kd = 0; kd < k2; ++kd) {
+            const int cc = (a * n1 + b) * n2 + fold_cell(f2 + kd, n2);
             for (int k = start(cc); k < start(cc + 1); ++k) {
               const int j = sorted(k);
               if (j == i) continue;
@@ -156,6 +230,8 @@ class NeighborList {
               if (dx * dx + dy * dy + dz * dz < rc2) visit(j);
             }
           }
+        }
+      }
     }
   };
   struct Counter {
@@ -167,6 +243,26 @@ class NeighborList {
     int count = 0;
     KOKKOS_INLINE_FUNCTION void operator()(int j) { row[count++] = j; }
   };
+
+  // Shell sort (Knuth's gaps 1, 4, 13, 40, ...): in place, about k^1.25
+  // steps for the few hundred candidates of a dense row, where insertion sort
+  // is k^2. Ids are unique, so the sorted row -- not the algorithm -- fixes the
+  // result.
+  KOKKOS_INLINE_FUNCTION static void sort_row(int* row, const int count) {
+    int gap = 1;
+    while (gap < count / 3) gap = 3 * gap + 1;
+    for (; gap >= 1; gap /= 3) {
+      for (int a = gap; a < count; ++a) {
+        const int key = row[a];
+        int b = a;
+        while (b >= gap && row[b - gap] > key) {
+          row[b] = row[b - gap];
+          b -= gap;
+        }
+        row[b] = key;
+      }
+    }
+  }
 
   void build_rows(const S& s) {
     const int n = s.n;
@@ -181,19 +277,29 @@ class NeighborList {
           row_count(i) = c.count;
         });
     auto offsets = offsets_;
-    int total = 0;
+    NeighborOffset total = 0;
     Kokkos::parallel_scan(
         "cntdem::nlist::scan_rows", policy(0, n + 1),
-        KOKKOS_LAMBDA(const int i, int& acc, const bool final) {
-          const int cnt = i < n ? row_count(i) : 0;
+        KOKKOS_LAMBDA(const int i, NeighborOffset& acc, const bool final) {
+          const NeighborOffset cnt = i < n ? row_count(i) : 0;
           if (final) offsets(i) = acc;
           acc += cnt;
         },
         total);
     total_ = total;
-    if (static_cast<long>(neighbors_.extent(0)) < total) {
+    if (static_cast<NeighborOffset>(neighbors_.extent(0)) < total) {
       // grow with headroom so small fluctuations do not reallocate
-      neighbors_ = Kokkos::View<int*, mem>("cntdem::nlist::neighbors", static_cast<size_t>(total * 1.2) + 16);
+      const std::size_t want = static_cast<std::size_t>(1.2 * static_cast<double>(total)) + 16;
+      neighbors_ = Kokkos::View<int*, mem>();  // free the old rows before allocating the new ones
+      try {
+        neighbors_ = Kokkos::View<int*, mem>(Kokkos::view_alloc("cntdem::nlist::neighbors", Kokkos::WithoutInitializing), want);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("neighbour list: cannot allocate " + std::to_string(total) + " pairs (" +
+                                 std::to_string(want * sizeof(int) / 1e9) + " GB; " + std::to_string(n) +
+                                 " elements, " + std::to_string(static_cast<double>(total) / n) +
+                                 " per element within cutoff + skin): the configuration is too dense for this "
+                                 "device's memory (lower vdw.skin or the element count). " + e.what());
+      }
     }
     auto nb = neighbors_;
     RowWalker<Writer> ww{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
@@ -203,25 +309,17 @@ class NeighborList {
         "cntdem::nlist::fill_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
           Writer w{nb.data() + offsets(i)};
           ww(i, w);
-          // insertion sort by id: rows are short, and sorted rows make the
-          // vdW pair rule and the result independent of thread scheduling
-          int* row = nb.data() + offsets(i);
-          for (int a = 1; a < w.count; ++a) {
-            const int key = row[a];
-            int b = a - 1;
-            while (b >= 0 && row[b] > key) {
-              row[b + 1] = row[b];
-              --b;
-            }
-            row[b + 1] = key;
-          }
+          // sorted by id: the vdW pair rule needs runs of one tube contiguous,
+          // and sorted rows make the result independent of thread scheduling
+          sort_row(nb.data() + offsets(i), w.count);
         });
   }
 
   NeighborParams p_;
   typename S::Vec x_build_;
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;
-  Kokkos::View<int*, mem> offsets_, row_count_, neighbors_;
+  Kokkos::View<NeighborOffset*, mem> offsets_;
+  Kokkos::View<int*, mem> row_count_, neighbors_;
   int ncell_[3] = {1, 1, 1};
   long builds_ = 0;
   long total_ = 0;

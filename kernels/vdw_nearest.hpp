@@ -72,7 +72,7 @@ class VdwNearest {
             }
             best = -1;
           };
-          for (int k = offsets(i); k < offsets(i + 1); ++k) {
+          for (NeighborOffset k = offsets(i); k < offsets(i + 1); ++k) {
             const int j = nb(k);
             double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
             box.minimum_image(dx, dy, dz);
@@ -113,7 +113,7 @@ class VdwNearest {
             fy += cf(i, c, 1);
             fz += cf(i, c, 2);
           }
-          for (int k = offsets(i); k < offsets(i + 1); ++k) {
+          for (NeighborOffset k = offsets(i); k < offsets(i + 1); ++k) {
             const int j = nb(k);
             for (int c = 0; c < n_choice(j); ++c)
               if (cj(j, c) == i) {

@@ -1,4 +1,5 @@
 // cntdem command line: run scenes, print tube parameters, make Fig. 3.
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "build/host_system.hpp"
 #include "params/fig3.hpp"
 #include "params/params_report.hpp"
 #include "params/tube_params.hpp"
@@ -31,6 +33,7 @@ const char* kUsage =
     "  run [SCENE.toml]   run a scene (no argument: the paper's ring, Fig. 2)\n"
     "  params             print every derived parameter of a tube (Tables 1-3)\n"
     "  fig3               write the data and picture of the paper's Fig. 3\n"
+    "  generate SCENE     build a generator scene's system and report it (no run)\n"
     "  backends           list the backends compiled into this binary\n"
     "\n"
     "'cntdem <command> --help' describes each command's options.\n";
@@ -47,6 +50,10 @@ const char* kRunUsage =
     "  --out DIR      output folder (default: out/<scene name>)\n"
     "  --quiet        no progress lines\n"
     "  --no-plots     skip the PNG pictures (tools/plot_run.py)\n"
+    "  --set K=V      override a scene value before validation (repeatable), e.g.\n"
+    "                 --set generator.elements=1000000  --set stage[0].steps=200\n"
+    "                 --set output.h5md=false  --set 'vdw.skin=\"5 A\"' (a value that\n"
+    "                 is not TOML, like 5 A, is taken as a string)\n"
     "\n"
     "outputs in DIR: trajectory.h5 (H5MD 1.1), trajectory.xdmf (ParaView),\n"
     "trajectory.dump (LAMMPS dump for OVITO), thermo.log, run.json (run record),\n"
@@ -68,6 +75,13 @@ const char* kFig3Usage =
     "Writes DIR/fig3.csv (V(D) by Eq. 2, numerical integration, and Eq. 1 for three\n"
     "tube radii) and DIR/fig3.png. Default DIR: out/fig3\n";
 
+const char* kGenerateUsage =
+    "usage: cntdem generate SCENE.toml [--set K=V]...\n"
+    "\n"
+    "Builds the system of a scene (a [generator] scene: film, bundle, agglomerate)\n"
+    "on the host and prints what was made: elements, tubes, box, generation time.\n"
+    "--set overrides scene values as for 'cntdem run'.\n";
+
 [[noreturn]] void usage_error(const std::string& msg, const char* usage) {
   std::cerr << "cntdem: " << msg << "\n\n" << usage;
   std::exit(2);
@@ -86,6 +100,7 @@ int cmd_run(const std::vector<std::string>& args) {
   }
   RunOptions opts;
   std::string scene_path, out;
+  std::vector<std::string> overrides;
   int threads = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -103,13 +118,14 @@ int cmd_run(const std::vector<std::string>& args) {
     } else if (a == "--out") out = value();
     else if (a == "--quiet") opts.quiet = true;
     else if (a == "--no-plots") opts.plots = false;
+    else if (a == "--set") overrides.push_back(value());
     else if (!a.empty() && a[0] == '-') usage_error("unknown option " + a, kRunUsage);
     else if (scene_path.empty()) scene_path = a;
     else usage_error("more than one scene given", kRunUsage);
   }
   try {
     resolve_backend(opts.backend);
-    const Scene scene = scene_path.empty() ? builtin_ring_scene() : load_scene_file(scene_path);
+    const Scene scene = scene_path.empty() ? builtin_ring_scene(overrides) : load_scene_file(scene_path, overrides);
     opts.out_dir = out.empty() ? "out/" + scene.name : out;
     initialize_kokkos(threads);
     int rc = 0;
@@ -131,6 +147,45 @@ int cmd_run(const std::vector<std::string>& args) {
     return rc;
   } catch (const std::exception& e) {
     std::cerr << "cntdem: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int cmd_generate(const std::vector<std::string>& args) {
+  if (wants_help(args)) {
+    std::cout << kGenerateUsage;
+    return 0;
+  }
+  std::string scene_path;
+  std::vector<std::string> overrides;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--set") {
+      if (i + 1 >= args.size()) usage_error("--set needs a value", kGenerateUsage);
+      overrides.push_back(args[++i]);
+    } else if (!args[i].empty() && args[i][0] == '-') usage_error("unknown option " + args[i], kGenerateUsage);
+    else if (scene_path.empty()) scene_path = args[i];
+    else usage_error("more than one scene given", kGenerateUsage);
+  }
+  if (scene_path.empty()) usage_error("a scene file is required", kGenerateUsage);
+  try {
+    const Scene scene = load_scene_file(scene_path, overrides);
+    const auto t0 = std::chrono::steady_clock::now();
+    const HostSystem h = build_system(scene);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "elements: " << h.n << "\ntubes: " << h.tubes.size() << "\nbonds: " << h.bonds.size()
+              << "\nbuild time: " << seconds << " s\n";
+    if (h.box.given) {
+      std::cout << "box:";
+      for (int c = 0; c < 3; ++c)
+        std::cout << " [" << h.box.lo[c] << ", " << h.box.hi[c] << ")" << (h.box.periodic[c] ? "p" : "");
+      std::cout << " A (p: periodic)\n";
+    }
+    if (!h.generated.type.empty())
+      std::cout << "generator: " << h.generated.type << ", requested " << h.generated.requested << ", seed "
+                << h.generated.seed << "; " << h.generated.notes << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "cntdem generate: " << e.what() << "\n";
     return 1;
   }
 }
@@ -218,6 +273,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (cmd == "run") return cmd_run(args);
   if (cmd == "params") return cmd_params(args);
+  if (cmd == "generate") return cmd_generate(args);
   if (cmd == "fig3") return cmd_fig3(args);
   if (cmd == "backends") {
     for (const auto& b : available_backends()) std::cout << b << "\n";

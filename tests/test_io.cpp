@@ -388,3 +388,30 @@ TEST_F(IoTest, UnclosedFileIsReadable) {
 }
 
 } // namespace
+
+TEST_F(IoTest, PeriodicBoxBoundaryInH5mdAndDump) {
+  // H5MD 1.1: box/boundary is "periodic" or "none" per axis, edges = hi - lo;
+  // the LAMMPS dump header carries pp (periodic) or ff (fixed) per axis
+  StaticData d = make_static();
+  d.periodic = {true, true, false};
+  {
+    H5mdWriter h5(h5_path().string(), d);
+    LammpsDump dump((dir / "run.dump").string(), d);
+    FrameData fd(0);
+    h5.write_frame(fd.frame);
+    dump.write_frame(fd.frame);
+  }
+  Id file{H5Fopen(h5_path().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  ASSERT_GE(file, 0);
+  Id a{H5Aopen_by_name(file, "/particles/tubes/box", "boundary", H5P_DEFAULT, H5P_DEFAULT)};
+  Id t{H5Aget_type(a)};
+  const std::size_t w = H5Tget_size(t);
+  std::vector<char> buf(3 * w);
+  ASSERT_GE(H5Aread(a, t, buf.data()), 0);
+  EXPECT_STREQ(&buf[0], "periodic");
+  EXPECT_STREQ(&buf[w], "periodic");
+  EXPECT_STREQ(&buf[2 * w], "none");
+  EXPECT_EQ(read<double>(file, "/particles/tubes/box/edges", H5T_NATIVE_DOUBLE), (std::vector<double>{5, 7, 9}));
+  const std::string dump = slurp(dir / "run.dump");
+  EXPECT_NE(dump.find("ITEM: BOX BOUNDS pp pp ff\n-1 4\n-2 5\n-3 6\n"), std::string::npos) << dump.substr(0, 200);
+}

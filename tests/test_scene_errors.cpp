@@ -121,3 +121,95 @@ TEST(SceneErrors, UnusableOutputFolder) {
 }
 
 TEST(SceneErrors, MissingFile) { EXPECT_THROW(load_scene_file("/nonexistent/scene.toml"), SceneError); }
+
+// ---- [box], [generator], --set ---------------------------------------------
+
+TEST(SceneBox, CornersOrSizeAndPeriodicAxes) {
+  const Scene a = parse_scene(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"-5 nm\"]\nhi = [\"300 A\", \"20 nm\", \"5 nm\"]\n"
+                                      "periodic = [\"x\", \"y\"]\n", "box.toml");
+  EXPECT_TRUE(a.box.given);
+  EXPECT_EQ(a.box.hi[1], 200.0);
+  EXPECT_EQ(a.box.lo[2], -50.0);
+  EXPECT_EQ(a.box.periodic, (std::array<bool, 3>{true, true, false}));
+  const Scene b = parse_scene(kGood + "[box]\nsize = [\"300 A\", \"200 A\", \"100 A\"]\ncenter = [\"10 A\", \"0 A\", \"0 A\"]\n",
+                              "box.toml");
+  EXPECT_EQ(b.box.lo[0], -140.0);
+  EXPECT_EQ(b.box.hi[0], 160.0);
+  EXPECT_FALSE(b.box.any_periodic());
+  EXPECT_FALSE(parse_scene(kGood, "x").box.given);
+}
+
+TEST(SceneBox, BadBoxesAreRefused) {
+  expect_error(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"0 A\"]\n", {"'box.hi'", "required"});
+  expect_error(kGood + "[box]\nperiodic = [\"x\"]\n", {"'box.size'", "either 'lo' and 'hi', or 'size'"});
+  expect_error(kGood + "[box]\nsize = [\"300 A\", \"0 A\", \"100 A\"]\n", {"'box.size'", "along y", "positive"});
+  expect_error(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"0 A\"]\nhi = [\"1 A\", \"-1 A\", \"1 A\"]\n", {"'box.hi'", "along y"});
+  expect_error(kGood + "[box]\nsize = [300, 300, 300]\n", {"'box.size[0]'", "needs a unit"});
+  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nperiodic = [\"w\"]\n", {"'box.periodic'", "x, y, z"});
+  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nperiodic = [\"x\", \"x\"]\n", {"'box.periodic'", "twice"});
+  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nedges = 3\n", {"'box.edges'", "unknown key"});
+  // host analyses need an open box
+  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\nanalysis=\"beam\"\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
+               "[[stage]]\nsteps=1\n[box]\nsize = [\"30 nm\", \"30 nm\", \"30 nm\"]\nperiodic = [\"x\"]\n",
+               {"'scene.analysis'", "periodic"});
+}
+
+TEST(SceneGenerator, KeysPerTypeAndDefaults) {
+  const std::string head = "[scene]\nname=\"g\"\neffects=[\"bonds\",\"vdw\"]\n[[stage]]\nsteps=1\n";
+  const Scene f = parse_scene(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n", "g.toml");
+  EXPECT_EQ(f.generator.type, "film");
+  EXPECT_EQ(f.generator.elements, 5000);
+  EXPECT_EQ(f.generator.seed, 1u);
+  EXPECT_EQ(f.generator.tube_elements, 50);
+  EXPECT_EQ(f.generator.layers, 4);
+  EXPECT_EQ(f.generator.coverage, 0.25);
+  EXPECT_TRUE(f.tubes.empty());
+  const Scene b = parse_scene(head + "[generator]\ntype=\"bundle\"\nelements=5000\nwalls=[[5,5],[10,10]]\n", "g.toml");
+  EXPECT_EQ(b.generator.tube_elements, 25);
+  EXPECT_EQ(b.generator.tube.walls.size(), 2u);
+  // keys of another generator type are unknown here
+  const std::string bad = head + "[generator]\ntype=\"bundle\"\nelements=5000\npreset=\"paper-mwcnt\"\nlayers=3\n";
+  expect_error(bad, {"'generator.layers'", "unknown key"});
+  expect_error(head + "[generator]\ntype=\"foam\"\nelements=5000\npreset=\"paper-mwcnt\"\n", {"'generator.type'", "film, bundle, agglomerate"});
+  expect_error(head + "[generator]\ntype=\"film\"\npreset=\"paper-mwcnt\"\n", {"'generator.elements'", "required"});
+  EXPECT_EQ(parse_scene(head + "[generator]\ntype=\"film\"\nelements=5000\n", "g").generator.tube.preset, "paper-mwcnt");
+  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\nwalls=[[5,5]]\n",
+               {"'generator.preset'", "exactly one"});
+  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\ncoverage=0.9\n", {"'generator.coverage'", "0.5"});
+  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n"
+                      "[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n", {"'tube'", "exclude each other"});
+  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n"
+                      "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\n", {"'box'", "generator sets the box"});
+}
+
+TEST(SceneOverrides, SetReplacesAddsAndIndexesBeforeValidation) {
+  const Scene s = parse_scene(kGood, "o.toml",
+                              {"tube[0].elements=25", "stage[0].steps = 7", "output.h5md=false", "time.dt=2 fs",
+                               "scene.name=renamed"});
+  EXPECT_EQ(s.tubes[0].elements, 25);
+  EXPECT_EQ(s.stages[0].steps, 7);
+  EXPECT_FALSE(s.output.h5md);                 // the [output] table was created
+  EXPECT_NEAR(s.time.dt, 2e-3, 1e-15);         // "2 fs": not TOML, taken as a string
+  EXPECT_EQ(s.name, "renamed");
+  EXPECT_EQ(s.overrides.size(), 5u);
+  // the scene as run records the overrides and the overridden values
+  EXPECT_NE(s.text.find("--set tube[0].elements=25"), std::string::npos) << s.text;
+  EXPECT_EQ(parse_scene(s.text, "again").tubes[0].elements, 25);
+  EXPECT_EQ(parse_scene(kGood, "o.toml").text, kGood);  // no overrides: the file as written
+}
+
+TEST(SceneOverrides, BadOverridesAreRefused) {
+  auto expect = [](const std::string& set, const std::vector<std::string>& fragments) {
+    try {
+      parse_scene(kGood, "o.toml", {set});
+      ADD_FAILURE() << "accepted --set " << set;
+    } catch (const SceneError& e) {
+      for (const auto& f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+    }
+  };
+  expect("tube[0].elements", {"'--set tube[0].elements'", "section.key=value"});
+  expect("tube[3].elements=4", {"no table entry [3]"});
+  expect("scene.name.first=4", {"'name' is not a table"});
+  expect("tube[0].elemnts=4", {"'tube[0].elemnts'", "unknown key"});  // validation names the key
+  expect("tube[0].elements=\"ten\"", {"'tube[0].elements'", "integer"});
+}

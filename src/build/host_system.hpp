@@ -18,6 +18,16 @@ struct TubeLayout {
   std::array<double, 4> frame{1, 0, 0, 0};  // quaternion (w,x,y,z) taking body x to the tube axis
 };
 
+// What a generator made, for the run record.
+struct GeneratorReport {
+  std::string type;
+  long requested = 0, elements = 0, tubes = 0;
+  int tube_elements = 0;
+  unsigned long long seed = 0;
+  double seconds = 0;          // generation wall time
+  std::string notes;           // e.g. "4 layers of 25 tubes, coverage 0.300"
+};
+
 struct HostSystem {
   int n = 0;
   std::vector<double> x, v, omega;      // n*3
@@ -28,10 +38,15 @@ struct HostSystem {
   std::vector<int> bond_tube;
   std::vector<TubeParams> types;
   std::vector<TubeLayout> tubes;
+  BoxSpec box;                          // [box] or the generator's; given = false: none
+  GeneratorReport generated;            // type empty: not generated
 };
 
-// Straight tubes as the scene describes them, bonded along each chain.
+// Straight tubes as the scene describes them (or its generator makes them),
+// bonded along each chain.
 HostSystem build_system(const Scene& scene);
+// The generator's tubes (src/build/generators.cpp); scene.generator.type set.
+HostSystem generate_system(const Scene& scene);
 // The parameters of a tube spec (preset or walls).
 TubeParams tube_params_for(const TubeSpec& t);
 

@@ -13,7 +13,9 @@ TubeParams tube_params_for(const TubeSpec& t) {
 }
 
 HostSystem build_system(const Scene& scene) {
+  if (!scene.generator.type.empty()) return generate_system(scene);
   HostSystem s;
+  s.box = scene.box;
   long total = 0;
   for (const auto& t : scene.tubes) total += t.elements;
   if (total > 200000000L) throw std::invalid_argument("scene has more than 2e8 elements");

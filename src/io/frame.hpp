@@ -16,7 +16,8 @@ struct StaticData {
   std::vector<double> radius;             // element radius R (vdW cutoff radius), Angstrom
   std::vector<double> tube_radius;        // physical tube radius r, Angstrom
   std::vector<std::array<long, 2>> bonds; // element id pairs
-  std::array<double, 3> box_lo{}, box_hi{}; // bounding box (non-periodic), Angstrom
+  std::array<double, 3> box_lo{}, box_hi{}; // the box (or the bounding box when none is set), Angstrom
+  std::array<bool, 3> periodic{};           // periodic directions of the box
   std::string scene_text;                 // resolved scene file text (TOML)
   std::string scene_name, program_version, git_hash;
 };

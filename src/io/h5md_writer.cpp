@@ -233,7 +233,9 @@ struct H5mdWriter::Impl {
 
     Handle box = group(p + "/box");
     int_attribute(box, "dimension", {3}, true);
-    string_array_attribute(box, "boundary", {"none", "none", "none"});
+    std::vector<std::string> boundary;
+    for (int k = 0; k < 3; ++k) boundary.push_back(d.periodic[k] ? "periodic" : "none");
+    string_array_attribute(box, "boundary", boundary);
     std::array<double, 3> edges{};
     for (int k = 0; k < 3; ++k) edges[k] = d.box_hi[k] - d.box_lo[k];
     dataset(p + "/box/edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3}, edges.data(), "Angstrom");

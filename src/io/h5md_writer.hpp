@@ -3,7 +3,7 @@
 // Layout written:
 //   /h5md                       version=[1,1]; author/name; creator/{name,version};
 //                               modules/units (version=[1,0]) since values carry 'unit'
-//   /particles/tubes/box        dimension=3, boundary=["none","none","none"],
+//   /particles/tubes/box        dimension=3, boundary=["periodic"|"none" per axis],
 //                               edges (hi-lo) and offset (lo), fixed datasets
 //   /particles/tubes/{position,velocity,orientation,angular_velocity,force,axis}
 //                               time-dependent: step, time, value[frame,n,3|4]

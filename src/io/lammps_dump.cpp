@@ -8,7 +8,7 @@ namespace cntdem::io {
 
 LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
     : path_(path), id_(data.id), tube_(data.tube), radius_(data.radius), lo_(data.box_lo),
-      hi_(data.box_hi) {
+      hi_(data.box_hi), periodic_(data.periodic) {
   if (id_.size() != data.n || tube_.size() != data.n || radius_.size() != data.n)
     throw std::invalid_argument("LammpsDump: StaticData arrays do not have n entries");
   file_.reset(std::fopen(path.c_str(), "w"));
@@ -19,8 +19,9 @@ void LammpsDump::write_frame(const Frame& f) {
   if (!f.position || !f.velocity || !f.orientation)
     throw std::invalid_argument("LammpsDump: Frame.position, velocity and orientation must be set");
   std::FILE* out = file_.get();
-  std::fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS ff ff ff\n",
-               f.step, id_.size());
+  // pp: periodic, ff: fixed (LAMMPS boundary flags)
+  std::fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS %s %s %s\n", f.step,
+               id_.size(), periodic_[0] ? "pp" : "ff", periodic_[1] ? "pp" : "ff", periodic_[2] ? "pp" : "ff");
   for (int k = 0; k < 3; ++k) std::fprintf(out, "%.10g %.10g\n", lo_[k], hi_[k]);
   std::fputs("ITEM: ATOMS id type mol x y z vx vy vz quatw quati quatj quatk radius\n", out);
   for (std::size_t i = 0; i < id_.size(); ++i) {

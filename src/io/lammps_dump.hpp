@@ -32,6 +32,7 @@ private:
   std::vector<int> tube_;
   std::vector<double> radius_;
   std::array<double, 3> lo_, hi_;
+  std::array<bool, 3> periodic_;
   std::unique_ptr<std::FILE, Closer> file_;
 };
 

@@ -101,6 +101,40 @@ inline nlohmann::json beam_analysis(const Scene& scene, const HostSystem& host, 
           {"twist_theory_rad", Ma * L / (p.shear * p.polar_inertia)}};
 }
 
+// The box of the outputs: the scene's (or generator's) box with its periodic
+// directions, else the bounding box of the elements.
+inline void set_output_box(io::StaticData& st, const HostSystem& host) {
+  if (host.box.given) {
+    for (int d = 0; d < 3; ++d) {
+      st.box_lo[d] = host.box.lo[d];
+      st.box_hi[d] = host.box.hi[d];
+      st.periodic[d] = host.box.periodic[d];
+    }
+    return;
+  }
+  for (int d = 0; d < 3; ++d) {
+    st.box_lo[d] = 1e300;
+    st.box_hi[d] = -1e300;
+  }
+  for (int i = 0; i < host.n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      st.box_lo[d] = std::min(st.box_lo[d], host.x[3 * i + d] - host.radius[i]);
+      st.box_hi[d] = std::max(st.box_hi[d], host.x[3 * i + d] + host.radius[i]);
+    }
+}
+
+// The box and the generator, for the run record.
+inline void record_box_and_generator(nlohmann::json& rec, const Scene& scene, const HostSystem& host) {
+  if (!scene.overrides.empty()) rec["overrides"] = scene.overrides;
+  if (host.box.given)
+    rec["box"] = {{"lo_A", host.box.lo}, {"hi_A", host.box.hi}, {"periodic", host.box.periodic}};
+  const GeneratorReport& g = host.generated;
+  if (!g.type.empty())
+    rec["generator"] = {{"type", g.type}, {"requested_elements", g.requested}, {"elements", g.elements},
+                        {"tubes", g.tubes}, {"tube_elements", g.tube_elements}, {"seed", g.seed},
+                        {"seconds", g.seconds}, {"notes", g.notes}};
+}
+
 template <class ExecSpace>
 nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::string& backend) {
   using clock = std::chrono::steady_clock;
@@ -122,6 +156,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["dt_ps"] = sim.dt();
   rec["dt_critical_ps"] = critical_time_step(host, scene);
   rec["pipeline"] = sim.pipeline();
+  record_box_and_generator(rec, scene, host);
   rec["status"] = "running";
 
   long total_steps = 0;
@@ -165,15 +200,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     st.scene_name = scene.name;
     st.program_version = program_version();
     st.git_hash = git_hash();
-    for (int d = 0; d < 3; ++d) {
-      st.box_lo[d] = 1e300;
-      st.box_hi[d] = -1e300;
-    }
-    for (int i = 0; i < host.n; ++i)
-      for (int d = 0; d < 3; ++d) {
-        st.box_lo[d] = std::min(st.box_lo[d], host.x[3 * i + d] - host.radius[i]);
-        st.box_hi[d] = std::max(st.box_hi[d], host.x[3 * i + d] + host.radius[i]);
-      }
+    set_output_box(st, host);
     if (scene.output.h5md) {
       out.h5 = std::make_unique<io::H5mdWriter>(dir + "/trajectory.h5", st);
       out.xdmf = std::make_unique<io::XdmfWriter>(dir + "/trajectory.xdmf", "trajectory.h5", host.n);
@@ -298,7 +325,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   for (const auto& [label, e] : sim.timers().entries())
     kernels[label] = {{"seconds", e.seconds}, {"calls", e.calls}, {"share", loop > 0 ? e.seconds / loop : 0.0}};
   rec["kernels"] = kernels;
-  if (sim.vdw()) rec["neighbor_list"] = {{"builds", sim.vdw()->neighbors().builds()}, {"pairs", sim.vdw()->neighbors().pairs()}};
+  if (sim.vdw())
+    rec["neighbor_list"] = {{"builds", sim.vdw()->neighbors().builds()},
+                            {"pairs", sim.vdw()->neighbors().pairs()},
+                            {"memory_bytes", sim.vdw()->neighbors().memory_bytes()}};
   rec["final"] = thermo_json(last);
 
   const HostState hs = sim.download();

@@ -12,6 +12,7 @@
 
 #include "bend_loop_drive.hpp"
 #include "build/host_system.hpp"
+#include "run/box_setup.hpp"
 #include "group_actions.hpp"
 #include "leapfrog.hpp"
 #include "observables.hpp"
@@ -345,6 +346,7 @@ class Simulation {
     Kokkos::deep_copy(s_.bond_stiffness, stiff);
     Kokkos::deep_copy(s_.incidence_offsets, offs);
     Kokkos::deep_copy(s_.incidence, inc);
+    s_.box = simulation_box(scene_, host_);  // before any stage forms bonds or lists
   }
 
   const Scene& scene_;

@@ -2,5 +2,7 @@
 #include "scene/scene.hpp"
 
 namespace cntdem {
-Scene builtin_ring_scene() { return parse_scene(kBuiltinRingToml, "configs/ring.toml (built in)"); }
+Scene builtin_ring_scene(const std::vector<std::string>& overrides) {
+  return parse_scene(kBuiltinRingToml, "configs/ring.toml (built in)", overrides);
+}
 }  // namespace cntdem

@@ -58,6 +58,29 @@ struct StageSpec {
   std::vector<ActionSpec> actions;
 };
 
+// [box]: the simulation box. Along periodic directions pair displacements
+// (bonds, vdW, neighbour search) take the minimum image and positions are
+// folded into [lo, hi); along the others the box only labels the outputs.
+struct BoxSpec {
+  bool given = false;
+  Vector3 lo{0, 0, 0}, hi{0, 0, 0};                  // A
+  std::array<bool, 3> periodic{false, false, false};  // x, y, z
+  bool any_periodic() const { return periodic[0] || periodic[1] || periodic[2]; }
+};
+
+// [generator]: tubes made by a seeded generator (src/build/generators.cpp)
+// instead of [[tube]] entries; it also sets the box.
+struct GeneratorSpec {
+  std::string type;            // film | bundle | agglomerate; empty = no generator
+  long elements = 0;           // target element count
+  unsigned long long seed = 1;
+  TubeSpec tube;               // preset / walls / cells_per_element of every tube
+  int tube_elements = 0;       // elements per tube
+  int layers = 0;              // film: number of layers
+  double coverage = 0;         // film: area fraction of each layer covered by strips of width L0
+  double volume_fraction = 0;  // agglomerate: tube volume (pi r^2 T per element) / sphere volume
+};
+
 struct Scene {
   std::string source;           // file path, or "<built-in>" name
   std::string text;             // the scene file text, stored in the outputs
@@ -92,6 +115,9 @@ struct Scene {
     bool h5md = true, dump = true, plots = true;
   } output;
   std::string analysis = "none"; // ring | tube_pair | beam | none
+  BoxSpec box;
+  GeneratorSpec generator;
+  std::vector<std::string> overrides;  // --set key=value, in order, as given
 
   bool has(const std::string& effect) const { return effects.count(effect) > 0; }
   int tube_index(const std::string& name) const;
@@ -99,9 +125,12 @@ struct Scene {
 };
 
 // Reads and validates a scene. `source` names the file in error messages.
-Scene parse_scene(const std::string& text, const std::string& source);
-Scene load_scene_file(const std::string& path);
+// `overrides` ("section.key=value", e.g. "generator.elements=100000" or
+// "stage[0].steps=500") replace or add values in the TOML before validation;
+// a value that is not TOML (5 A) is taken as a string.
+Scene parse_scene(const std::string& text, const std::string& source, const std::vector<std::string>& overrides = {});
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides = {});
 // The paper's ring (configs/ring.toml, compiled in).
-Scene builtin_ring_scene();
+Scene builtin_ring_scene(const std::vector<std::string>& overrides = {});
 
 }  // namespace cntdem

@@ -4,6 +4,8 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -187,30 +189,40 @@ class Reader {
 
 const std::vector<std::string> kEffects{"bonds", "vdw", "local_damping", "viscous_damping"};
 
+// The tube type: a preset, or wall chiralities with cells per element.
+// `default_preset` applies when neither 'preset' nor 'walls' is given.
+void read_tube_type(Reader& r, TubeSpec& t, const std::string& default_preset = "") {
+  t.preset = r.str("preset", r.has("walls") ? "" : default_preset);
+  if (r.has("walls")) {
+    const toml::node* n = r.get("walls");
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
+    for (const auto& w : *a) {
+      const toml::array* p = w.as_array();
+      if (!p || p->size() != 2 || !p->get(0)->is_integer() || !p->get(1)->is_integer())
+        r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
+      const int n1 = static_cast<int>(*p->get(0)->value<int64_t>()), m1 = static_cast<int>(*p->get(1)->value<int64_t>());
+      if (n1 < 1 || n1 > 200 || m1 < 0 || m1 > n1) r.fail("walls", "each (n,m) needs 1 <= n <= 200 and 0 <= m <= n");
+      t.walls.emplace_back(n1, m1);
+    }
+  }
+  if (t.preset.empty() == t.walls.empty()) r.fail("preset", "give exactly one of 'preset' or 'walls'");
+  t.cells_per_element = static_cast<int>(r.integer("cells_per_element", 2, 1, 64));
+  t.moduli = r.str("moduli", "shell", {"shell"});
+}
+
 void read_tubes(Reader& root, Scene& sc) {
   const auto tubes = root.tables("tube");
-  if (tubes.empty()) root.fail("tube", "at least one [[tube]] is required");
+  if (!sc.generator.type.empty()) {
+    if (!tubes.empty()) root.fail("tube", "[[tube]] entries and a [generator] exclude each other");
+    return;
+  }
+  if (tubes.empty()) root.fail("tube", "at least one [[tube]] is required (or a [generator])");
   for (std::size_t k = 0; k < tubes.size(); ++k) {
     Reader r(*tubes[k], root.file(), "tube[" + std::to_string(k) + "]");
     TubeSpec t;
     t.name = r.str("name", "tube" + std::to_string(k));
-    t.preset = r.str("preset", "");
-    if (r.has("walls")) {
-      const toml::node* n = r.get("walls");
-      const toml::array* a = n->as_array();
-      if (!a || a->empty()) r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
-      for (const auto& w : *a) {
-        const toml::array* p = w.as_array();
-        if (!p || p->size() != 2 || !p->get(0)->is_integer() || !p->get(1)->is_integer())
-          r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
-        const int n1 = static_cast<int>(*p->get(0)->value<int64_t>()), m1 = static_cast<int>(*p->get(1)->value<int64_t>());
-        if (n1 < 1 || n1 > 200 || m1 < 0 || m1 > n1) r.fail("walls", "each (n,m) needs 1 <= n <= 200 and 0 <= m <= n");
-        t.walls.emplace_back(n1, m1);
-      }
-    }
-    if (t.preset.empty() == t.walls.empty()) r.fail("preset", "give exactly one of 'preset' or 'walls'");
-    t.cells_per_element = static_cast<int>(r.integer("cells_per_element", 2, 1, 64));
-    t.moduli = r.str("moduli", "shell", {"shell"});
+    read_tube_type(r, t);
     t.elements = static_cast<int>(r.integer("elements", 0, 2, 100000000));
     if (!t.elements) r.fail("elements", "is required: an integer in [2, 100000000]");
     t.center = r.vector_quantity("center", Dimension::Length, {0, 0, 0});
@@ -228,6 +240,8 @@ void read_tubes(Reader& root, Scene& sc) {
 
 void read_groups(Reader& root, Scene& sc) {
   const auto groups = root.tables("group");
+  if (!groups.empty() && !sc.generator.type.empty())
+    root.fail("group", "groups name [[tube]] entries; a generator scene has none");
   for (std::size_t k = 0; k < groups.size(); ++k) {
     Reader r(*groups[k], root.file(), "group[" + std::to_string(k) + "]");
     GroupSpec g;
@@ -335,6 +349,131 @@ void read_vdw_accuracy(Reader& r, Scene& sc) {
   sc.vdw.taper_width = r.quantity("taper_width", Dimension::Length, 0, 0.1, 1000, "A");
 }
 
+// ---- [box], [generator] and --set overrides ---------------------------------
+
+void read_box(Reader& root, Scene& sc) {
+  const toml::table* t = root.table("box");
+  if (!t) return;
+  if (!sc.generator.type.empty()) root.fail("box", "the generator sets the box: give [box] or [generator], not both");
+  Reader r(*t, root.file(), "box");
+  BoxSpec& b = sc.box;
+  b.given = true;
+  const bool corners = r.has("lo") || r.has("hi");
+  if (corners == r.has("size")) r.fail("size", "give either 'lo' and 'hi', or 'size' (and optionally 'center')");
+  if (corners) {
+    if (!r.has("lo") || !r.has("hi")) r.fail(r.has("lo") ? "hi" : "lo", "is required with '" + std::string(r.has("lo") ? "lo" : "hi") + "'");
+    if (r.has("center")) r.fail("center", "goes with 'size', not with 'lo' and 'hi'");
+    b.lo = r.vector_quantity("lo", Dimension::Length, {0, 0, 0});
+    b.hi = r.vector_quantity("hi", Dimension::Length, {0, 0, 0});
+  } else {
+    const Vector3 size = r.vector_quantity("size", Dimension::Length, {0, 0, 0});
+    const Vector3 c = r.vector_quantity("center", Dimension::Length, {0, 0, 0});
+    for (int k = 0; k < 3; ++k) {
+      b.lo[k] = c[k] - 0.5 * size[k];
+      b.hi[k] = c[k] + 0.5 * size[k];
+    }
+  }
+  static const char* axis = "xyz";
+  for (int k = 0; k < 3; ++k)
+    if (!(b.hi[k] > b.lo[k]) || !std::isfinite(b.hi[k] - b.lo[k]) || b.hi[k] - b.lo[k] > 1e9)
+      r.fail(corners ? "hi" : "size", std::string("the box edge along ") + axis[k] +
+                                          " must be positive and at most 1e9 A, got " + fmt(b.hi[k] - b.lo[k]) + " A");
+  for (const auto& e : r.strings("periodic")) {
+    const std::size_t k = std::string("xyz").find(e);
+    if (e.size() != 1 || k == std::string::npos) r.fail("periodic", "\"" + e + "\" is not one of: x, y, z");
+    if (b.periodic[k]) r.fail("periodic", "\"" + e + "\" given twice");
+    b.periodic[k] = true;
+  }
+  r.finish();
+}
+
+void read_generator(Reader& root, Scene& sc) {
+  const toml::table* t = root.table("generator");
+  if (!t) return;
+  Reader r(*t, root.file(), "generator");
+  GeneratorSpec& g = sc.generator;
+  g.type = r.str("type", "", {"film", "bundle", "agglomerate"});
+  if (g.type.empty()) r.fail("type", "is required: film, bundle or agglomerate");
+  g.elements = r.integer("elements", 0, 100, 200000000L);
+  if (!g.elements) r.fail("elements", "is required: the target element count, an integer in [100, 2e8]");
+  g.seed = static_cast<unsigned long long>(r.integer("seed", 1, 0, INT64_MAX));
+  g.tube.name = "generated";
+  read_tube_type(r, g.tube, "paper-mwcnt");
+  const long default_tube = g.type == "bundle" ? 25 : 50;
+  g.tube_elements = static_cast<int>(r.integer("tube_elements", default_tube, 2, 1000000));
+  if (g.type == "film") {
+    g.layers = static_cast<int>(r.integer("layers", 4, 1, 10000));
+    g.coverage = r.number("coverage", 0.25, 0.01, 0.5);
+  } else if (g.type == "agglomerate") {
+    g.volume_fraction = r.number("volume_fraction", 0.02, 1e-4, 0.1);
+  }
+  r.finish();
+}
+
+std::string trim(const std::string& v) {
+  const auto a = v.find_first_not_of(" \t"), b = v.find_last_not_of(" \t");
+  return a == std::string::npos ? "" : v.substr(a, b - a + 1);
+}
+
+// Applies one "a.b[2].c=value" override to the parsed document. Missing
+// tables on the way are created; the value is TOML (42, true, "5 A",
+// ["x","y"]) or, when it does not parse as TOML, a plain string.
+void apply_override(toml::table& doc, const std::string& spec, const std::string& source) {
+  const std::string where = "--set " + spec;
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) throw SceneError(source, where, "expected section.key=value, e.g. generator.elements=100000");
+  const std::string path = trim(spec.substr(0, eq));
+  const std::string text = trim(spec.substr(eq + 1));
+  std::vector<std::string> parts;
+  std::size_t at = 0;
+  while (true) {
+    const auto dot = path.find('.', at);
+    parts.push_back(path.substr(at, dot == std::string::npos ? std::string::npos : dot - at));
+    if (dot == std::string::npos) break;
+    at = dot + 1;
+  }
+  toml::table holder;  // holder["v"] is the value
+  try {
+    holder = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    holder = toml::table{};
+    holder.insert("v", text);
+  }
+  toml::table* t = &doc;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    std::string key = parts[k];
+    long index = -1;
+    const auto br = key.find('[');
+    if (br != std::string::npos) {
+      char* end = nullptr;
+      index = std::strtol(key.c_str() + br + 1, &end, 10);
+      if (key.back() != ']' || end != key.c_str() + key.size() - 1 || index < 0)
+        throw SceneError(source, where, "'" + key + "': an index is written name[k] with k >= 0");
+      key = key.substr(0, br);
+    }
+    if (key.empty() || key.find_first_of(" \t\"'") != std::string::npos)
+      throw SceneError(source, where, "expected section.key=value, e.g. generator.elements=100000");
+    const bool last = k + 1 == parts.size();
+    if (last && index < 0) {
+      t->insert_or_assign(key, std::move(*holder.get("v")));
+      return;
+    }
+    if (last) throw SceneError(source, where, "the last part names a key, not an array entry");
+    toml::node* n = t->get(key);
+    if (index >= 0) {
+      toml::array* a = n ? n->as_array() : nullptr;
+      if (!a || index >= static_cast<long>(a->size()) || !a->get(index)->is_table())
+        throw SceneError(source, where, "'" + key + "' has no table entry [" + std::to_string(index) + "]");
+      t = a->get(index)->as_table();
+    } else if (n) {
+      if (!n->is_table()) throw SceneError(source, where, "'" + key + "' is not a table");
+      t = n->as_table();
+    } else {
+      t = t->insert(key, toml::table{}).first->second.as_table();
+    }
+  }
+}
+
 }  // namespace
 
 int Scene::tube_index(const std::string& n) const {
@@ -348,7 +487,7 @@ const GroupSpec* Scene::group(const std::string& n) const {
   return nullptr;
 }
 
-Scene parse_scene(const std::string& text, const std::string& source) {
+Scene parse_scene(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   toml::table doc;
   try {
     doc = toml::parse(text, source);
@@ -359,6 +498,16 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   Scene sc;
   sc.source = source;
   sc.text = text;
+  if (!overrides.empty()) {
+    for (const auto& o : overrides) apply_override(doc, o, source);
+    // the scene as run: the document with the overrides (comments are lost)
+    std::ostringstream o;
+    o << "# " << source << " with";
+    for (const auto& ov : overrides) o << " --set " << ov;
+    o << "\n" << doc << "\n";
+    sc.text = o.str();
+    sc.overrides = overrides;
+  }
   Reader root(doc, source, "");
 
   if (const toml::table* t = root.table("scene")) {
@@ -377,6 +526,8 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     root.fail("scene", "a [scene] table with name and effects is required");
   }
 
+  read_generator(root, sc);
+  read_box(root, sc);
   read_tubes(root, sc);
   read_groups(root, sc);
 
@@ -424,6 +575,14 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     r.finish();
   }
   root.finish();
+  // host analyses and the bend drive measure unwrapped, named tubes
+  if ((sc.box.any_periodic() || !sc.generator.type.empty()) && sc.analysis != "none")
+    throw SceneError(source, "scene.analysis",
+                     "\"" + sc.analysis + "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");
+  if (sc.box.any_periodic())
+    for (const auto& st : sc.stages)
+      for (const auto& a : st.actions)
+        if (a.type == "bend_loop") throw SceneError(source, "stage.action.type", "bend_loop needs an open box (no [box] periodic)");
   if (sc.has("vdw") && sc.tubes.size() > 1) {
     for (const auto& t : sc.tubes)
       if (t.preset != sc.tubes[0].preset || t.walls != sc.tubes[0].walls ||
@@ -433,12 +592,12 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   return sc;
 }
 
-Scene load_scene_file(const std::string& path) {
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path);
   if (!in) throw SceneError(path, "file", "cannot open the scene file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_scene(ss.str(), path);
+  return parse_scene(ss.str(), path, overrides);
 }
 
 }  // namespace cntdem
