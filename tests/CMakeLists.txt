@@ -28,3 +28,9 @@ add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(cli_rejects_bad_scene PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_rejects_unknown_backend COMMAND cntdem run --backend hip)
 set_tests_properties(cli_rejects_unknown_backend PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_generate_with_set_override
+         COMMAND cntdem generate ${CMAKE_SOURCE_DIR}/configs/bundle.toml --set generator.elements=1200 --set generator.seed=3)
+set_tests_properties(cli_generate_with_set_override PROPERTIES
+  PASS_REGULAR_EXPRESSION "elements: 1200.*box: \\[0, 143.5.*p.*generator: bundle, requested 1200, seed 3")
+add_test(NAME cli_rejects_bad_set COMMAND cntdem generate ${CMAKE_SOURCE_DIR}/configs/film.toml --set generator.elemnts=5)
+set_tests_properties(cli_rejects_bad_set PROPERTIES WILL_FAIL TRUE)
