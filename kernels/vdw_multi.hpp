@@ -148,7 +148,7 @@ class VdwMulti {
           Vec3<double> fk;
           double e = 0;
           int nc = 0;
-          for (int r = offsets(k); r < offsets(k + 1); ++r) {
+          for (NeighborOffset r = offsets(k); r < offsets(k + 1); ++r) {
             const int i = nb(r);
             double E;
             Vec3<double> gd, gt;
