@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "build/host_system.hpp"
 #include "params/chirality.hpp"
 #include "params/constants.hpp"
 #include "params/fig3.hpp"
@@ -17,6 +18,7 @@
 #include "params/quadrature.hpp"
 #include "params/tube_params.hpp"
 #include "params/vdw_integrals.hpp"
+#include "scene/scene.hpp"
 
 using namespace cntdem;
 namespace c = cntdem::constants;
@@ -356,6 +358,40 @@ TEST(Builders, Errors) {
     EXPECT_NE(std::string(e.what()).find("paper-mwcnt"), std::string::npos) << e.what();
   }
   EXPECT_EQ(tube_preset("paper-mwcnt").name, "paper-mwcnt");
+}
+
+// The coarse-graining knob: the preset at 1, 4, 8 cells per element is the same continuum tube
+// (same mass and vdW energy per length, same EI and G), only lumped differently.
+TEST(Builders, PresetAtOtherCoarseGrainingLevels) {
+  const TubeParams p2 = paper_mwcnt();
+  EXPECT_EQ(tube_preset("paper-mwcnt", 2).spacing, p2.spacing);
+  for (int cells : {1, 4, 8}) {
+    const TubeParams p = tube_preset("paper-mwcnt", cells);
+    SCOPED_TRACE(cells);
+    EXPECT_EQ(p.cells_per_element, cells);
+    EXPECT_NEAR(p.spacing, 5.06 / 2 * cells, 1e-12);
+    EXPECT_NEAR(p.mass, 1440.0 * cells, 1e-9);              // 120 atoms per cell
+    EXPECT_NEAR(p.mass / p.spacing, p2.mass / p2.spacing, 1e-9);
+    EXPECT_NEAR(p.bending_stiffness, p2.bending_stiffness, 1e-9 * p2.bending_stiffness);
+    EXPECT_NEAR(p.kn * p.spacing, p2.kn * p2.spacing, 1e-12 * p2.kn * p2.spacing);  // E = k_n T
+    EXPECT_NEAR(p.eps_prime / p.spacing, p2.eps_prime / p2.spacing, 1e-15);         // eps' ~ T
+    EXPECT_NEAR(p.V0 / p.spacing, p2.V0 / p2.spacing, 1e-12);  // adhesion per length
+    EXPECT_EQ(p.radius, p2.radius);                            // the cutoff stays 2R
+  }
+}
+
+// A scene's cells_per_element reaches the preset (it used to be ignored for presets).
+TEST(Builders, SceneCellsPerElementReachesThePreset) {
+  const Scene sc = parse_scene(
+      "[scene]\nname='cg'\neffects=['bonds']\n[[tube]]\npreset='paper-mwcnt'\ncells_per_element=4\nelements=3\n"
+      "[[stage]]\nsteps=1\n",
+      "cg.toml");
+  const HostSystem h = build_system(sc);
+  ASSERT_EQ(h.types.size(), 1u);
+  EXPECT_EQ(h.types[0].cells_per_element, 4);
+  EXPECT_NEAR(h.types[0].spacing, 10.12, 1e-12);
+  EXPECT_NEAR(h.x[3 * 2] - h.x[0], 2 * 10.12, 1e-9);
+  EXPECT_NEAR(h.mass[0], 5760.0, 1e-9);
 }
 
 // ---------------------------------------------------------------- report and Fig. 3

@@ -8,7 +8,7 @@
 namespace cntdem {
 
 TubeParams tube_params_for(const TubeSpec& t) {
-  if (!t.preset.empty()) return tube_preset(t.preset);
+  if (!t.preset.empty()) return tube_preset(t.preset, t.cells_per_element);
   return tube_from_walls(t.walls, t.cells_per_element, ModuliSource::ShellTheory);
 }
 

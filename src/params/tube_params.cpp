@@ -127,13 +127,13 @@ TubeParams tube_from_walls(const std::vector<std::pair<int, int>>& walls, int ce
   return p;
 }
 
-TubeParams paper_mwcnt() {
-  TubeParams p = tube_from_walls({{5, 5}, {10, 10}, {15, 15}}, 2, ModuliSource::PaperAtomistic);
+TubeParams paper_mwcnt(int cells_per_element) {
+  TubeParams p = tube_from_walls({{5, 5}, {10, 10}, {15, 15}}, cells_per_element, ModuliSource::PaperAtomistic);
   p.name = "paper-mwcnt";
   // The paper states T = 5.06 A for two cells. The armchair period from a_CC = 1.42 A is
   // a = sqrt(3)*1.42 = 2.459 A, so two cells are 4.919 A; 5.06 A implies a = 2.53 A
   // (a_CC = 1.46 A). We keep the paper's 5.06 A so Tables 2-3 (k_n, k_s, eps') reproduce.
-  p.spacing = paper_spacing;
+  p.spacing = paper_spacing / 2.0 * cells_per_element;
   // Paper: R = 25.4 A (2.5 r = 25.43 A, so the cutoff 2R sits at D = 2.995 ~ 3).
   p.radius = paper_element_radius;
   finalize_tube_params(p);
@@ -142,8 +142,8 @@ TubeParams paper_mwcnt() {
 
 std::vector<std::string> tube_preset_names() { return {"paper-mwcnt"}; }
 
-TubeParams tube_preset(const std::string& name) {
-  if (name == "paper-mwcnt") return paper_mwcnt();
+TubeParams tube_preset(const std::string& name, int cells_per_element) {
+  if (name == "paper-mwcnt") return paper_mwcnt(cells_per_element);
   std::string known;
   for (const auto& n : tube_preset_names()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown tube preset '" + name + "'; known presets: " + known);

@@ -45,16 +45,19 @@ struct TubeParams {
   double dt_critical = 0;   // ps, min(sqrt(m/(kn A)), sqrt(m/(ks A)), sqrt(I/(kn Ib)), sqrt(I/(ks J)))
 };
 
-// The paper's (5,5)@(10,10)@(15,15) MWCNT, 2 cells per element, Tables 1-3.
-TubeParams paper_mwcnt();
+// The paper's (5,5)@(10,10)@(15,15) MWCNT, Tables 1-3 at 2 cells per element (the paper's
+// choice). Other coarse-graining levels keep the paper's cell length (5.06/2 A), EI, G and R:
+// mass and T scale with the cells, so k_n = E/T, k_s = G/T and eps' (proportional to T) follow.
+TubeParams paper_mwcnt(int cells_per_element = 2);
 
 // Any commensurate wall set (all walls must share one translational period), any number of
 // cells per element. PaperAtomistic is accepted only for {(5,5),(10,10),(15,15)}.
 TubeParams tube_from_walls(const std::vector<std::pair<int, int>>& walls, int cells_per_element,
                            ModuliSource src);
 
-// Named presets: "paper-mwcnt". Throws std::invalid_argument listing the known names.
-TubeParams tube_preset(const std::string& name);
+// Named presets: "paper-mwcnt", at any number of cells per element. Throws
+// std::invalid_argument listing the known names.
+TubeParams tube_preset(const std::string& name, int cells_per_element = 2);
 std::vector<std::string> tube_preset_names();
 
 // Recompute every derived field from the inputs (mass, radius, spacing, bond_radius,
