@@ -58,6 +58,7 @@ add_library(cntdem_core STATIC
   src/build/system_builder.cpp
   src/analysis/ring_analysis.cpp
   src/analysis/vdw_probe.cpp
+  src/analysis/vibration_analysis.cpp
   src/run/run_environment.cpp
   ${CMAKE_BINARY_DIR}/generated/git_hash.cpp
   src/run/kokkos_runtime.cpp

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "analysis/ring_analysis.hpp"
+#include "analysis/vibration_report.hpp"
 #include "io/frame.hpp"
 #include "io/h5md_writer.hpp"
 #include "io/lammps_dump.hpp"
@@ -238,6 +239,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
 
   nlohmann::json stages = nlohmann::json::array();
   Thermo last;
+  auto tip_series = vibration_series_for(scene, host);  // sampled at every check of the last stage
   try {
     for (const auto& st : scene.stages) {
       sim.begin_stage(st);
@@ -255,6 +257,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
           last = sim.thermo();
           if (step % thermo_every == 0 || k == 0) record_thermo(last);
           progress(last, st.name, k == 0);
+          if (tip_series && &st == &scene.stages.back()) tip_series->add(sim.time(), sim.download().x);
           if (st.until_max_force > 0 && k >= st.min_steps && last.residual() < st.until_max_force &&
               last.obs.free_elements > 0) {
             why = "until_max_force";
@@ -327,6 +330,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
                        {"relative_difference", (L - p.L0) / p.L0}};
   } else if (scene.analysis == "beam") {
     rec["analysis"] = beam_analysis(scene, host, hs);
+  } else if (tip_series) {
+    rec["analysis"] = vibration_record(scene, host, *tip_series);
   }
   rec["status"] = "completed";
   rec["finished"] = now_iso8601();

@@ -91,7 +91,7 @@ struct Scene {
     long thermo_every = 0;       // 0 = about 200 lines over the run
     bool h5md = true, dump = true, plots = true;
   } output;
-  std::string analysis = "none"; // ring | tube_pair | beam | none
+  std::string analysis = "none"; // ring | tube_pair | beam | vibration | none
 
   bool has(const std::string& effect) const { return effects.count(effect) > 0; }
   int tube_index(const std::string& name) const;

@@ -371,7 +371,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
       if (!ok) r.fail("effects", "unknown effect \"" + e + "\" (known: bonds, vdw, local_damping, viscous_damping)");
       sc.effects.insert(e);
     }
-    sc.analysis = r.str("analysis", "none", {"none", "ring", "tube_pair", "beam"});
+    sc.analysis = r.str("analysis", "none", {"none", "ring", "tube_pair", "beam", "vibration"});
     r.finish();
   } else {
     root.fail("scene", "a [scene] table with name and effects is required");
