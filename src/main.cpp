@@ -31,6 +31,7 @@ const char* kUsage =
     "  run [SCENE.toml]   run a scene (no argument: the paper's ring, Fig. 2)\n"
     "  params             print every derived parameter of a tube (Tables 1-3)\n"
     "  fig3               write the data and picture of the paper's Fig. 3\n"
+    "  accuracy           the accuracy/cost study of the model options (issue 4)\n"
     "  backends           list the backends compiled into this binary\n"
     "\n"
     "'cntdem <command> --help' describes each command's options.\n";
@@ -67,6 +68,16 @@ const char* kFig3Usage =
     "\n"
     "Writes DIR/fig3.csv (V(D) by Eq. 2, numerical integration, and Eq. 1 for three\n"
     "tube radii) and DIR/fig3.png. Default DIR: out/fig3\n";
+
+const char* kAccuracyUsage =
+    "usage: cntdem accuracy [--quick] [--out DIR] [--jobs N] [--threads N] [--settings a,b] [--observables a,b]\n"
+    "\n"
+    "Runs every knob setting (vdW energy, pair rule, cutoff, skin, bond formulation,\n"
+    "integrator, time step, coarse-graining, relaxation, precision) on the study's\n"
+    "observables and writes DIR/accuracy.{md,csv,json}, pareto.png and fig3.png.\n"
+    "Full mode takes ~15-25 min on 2 cores; --quick (~1-2 min) is the CI smoke test.\n"
+    "Default DIR: out/accuracy (out/accuracy-quick). The driver is\n"
+    "perf/accuracy/accuracy.py (Python 3, numpy, matplotlib); it runs this binary.\n";
 
 [[noreturn]] void usage_error(const std::string& msg, const char* usage) {
   std::cerr << "cntdem: " << msg << "\n\n" << usage;
@@ -172,7 +183,7 @@ int cmd_params(const std::vector<std::string>& args) {
       }
       p = tube_from_walls(w, cells, ModuliSource::ShellTheory);
     } else {
-      p = tube_preset(preset);
+      p = tube_preset(preset, cells);
     }
     std::cout << params_report(p);
     return 0;
@@ -206,6 +217,26 @@ int cmd_fig3(const std::vector<std::string>& args) {
   }
 }
 
+// The study is a Python driver that writes scenes and runs this very binary.
+int cmd_accuracy(const std::vector<std::string>& args) {
+  if (wants_help(args)) {
+    std::cout << kAccuracyUsage;
+    return 0;
+  }
+  auto quote = [](const std::string& a) {
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  std::string cmd = "/usr/bin/python3 " + quote(std::string(CNTDEM_SOURCE_DIR) + "/perf/accuracy/accuracy.py");
+  if (!ec) cmd += " --cntdem " + quote(self);
+  for (const auto& a : args) cmd += " " + quote(a);
+  const int rc = std::system(cmd.c_str());
+  return rc == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -219,6 +250,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return cmd_run(args);
   if (cmd == "params") return cmd_params(args);
   if (cmd == "fig3") return cmd_fig3(args);
+  if (cmd == "accuracy") return cmd_accuracy(args);
   if (cmd == "backends") {
     for (const auto& b : available_backends()) std::cout << b << "\n";
     return 0;

@@ -28,3 +28,11 @@ add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(cli_rejects_bad_scene PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_rejects_unknown_backend COMMAND cntdem run --backend hip)
 set_tests_properties(cli_rejects_unknown_backend PROPERTIES WILL_FAIL TRUE)
+
+# The accuracy study (perf/accuracy) in its quick mode, end to end: every
+# observable, a few knob settings, the tables and pictures, then a check that
+# the outputs exist, their errors are finite, each Pareto front is non-empty and
+# the paper baseline gives the physics it is known to give.
+add_test(NAME study_accuracy_quick
+  COMMAND /bin/sh -c "/usr/bin/python3 '${CMAKE_SOURCE_DIR}/perf/accuracy/accuracy.py' --quick --cntdem '$<TARGET_FILE:cntdem>' --out '${CMAKE_BINARY_DIR}/accuracy-quick' && /usr/bin/python3 '${CMAKE_SOURCE_DIR}/perf/accuracy/check_outputs.py' '${CMAKE_BINARY_DIR}/accuracy-quick'")
+set_tests_properties(study_accuracy_quick PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS study)
