@@ -123,10 +123,52 @@ def plot_pareto(path, rows, obs_list, table, meta):
     return fronts
 
 
+def plot_vdw_curves(path, rows, table, analytic):
+    """The simulated V(D) per length (static two-tube runs) of every setting against Eq. (2):
+    Fig. 3 as the program computes it, and its error."""
+    an = analytic.get("vdw_curve", {}).get("curves")
+    if not an:
+        return False
+    labels = list(an)
+    fig, axes = plt.subplots(2, len(labels), figsize=(max(6.0, 4.6 * len(labels)), 6.4), squeeze=False, sharex="col")
+    for c, lab in enumerate(labels):
+        ax, ex = axes[0][c], axes[1][c]
+        D = [p[0] for p in an[lab]]
+        V2 = [p[1] for p in an[lab]]
+        depth = abs(min(V2))
+        ax.plot(D, V2, "k-", lw=1.6, label="Eq. (2), continuum")
+        for k, row in enumerate(rows):
+            e = table.get((row["id"], "vdw_curve"), {})
+            if e.get("status") != "ok":
+                continue
+            pts = e["measure"]["curves"].get(lab)
+            if not pts:
+                continue
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", ms=3.5, mfc="none", label=row["id"],
+                    color=f"C{k % 10}")
+            ex.plot([p[0] for p in pts], [100 * (p[1] - v) / depth for p, v in zip(pts, V2)], "o-", ms=3, lw=0.8,
+                    color=f"C{k % 10}", mfc="none")
+        ax.set_title(f"{lab} Å", fontsize=10)
+        ax.set_ylabel("V per length (eV/Å)")
+        ax.axhline(0, color="0.7", lw=0.6)
+        ex.axhline(0, color="0.7", lw=0.6)
+        ex.set_xlabel("D = L/r − 2")
+        ex.set_ylabel("(V − V_Eq2) / |min V_Eq2| (%)")
+        ax.set_xscale("log")
+        if c == 0:
+            ax.legend(fontsize=6.5)
+    fig.suptitle("V(D) measured in the program (two fixed parallel tubes) vs Eq. (2)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True
+
+
 def write_all(out, rows, obs_list, results, analytic, meta, binary):
     os.makedirs(out, exist_ok=True)
     table = evaluate(rows, obs_list, results, analytic, meta["not_available"])
     fronts = plot_pareto(os.path.join(out, "pareto.png"), rows, obs_list, table, meta)
+    plot_vdw_curves(os.path.join(out, "vdw_curves.png"), rows, table, analytic)
     # Fig. 3 replica: the program's own command (Eq. 2 quadrature vs Eq. 1) and tools/plot_fig3.py
     p = subprocess.run([binary, "fig3", "--out", out], capture_output=True, text=True)
     meta["fig3"] = "ok" if p.returncode == 0 and os.path.exists(os.path.join(out, "fig3.png")) else p.stderr[-500:]
