@@ -44,7 +44,8 @@ FULL = dict(vdw_radii=["r=3.39", "r=6.78", "r=10.17"], vdw_points=10, pair_short
 QUICK = dict(vdw_radii=["r=10.17"], vdw_points=4, pair_short_A=120.0, pair_long_A=240.0,
              eq2_grid=256, slide_points=3, slide_long_A=240.0, slide_short_A=101.2,
              beam_A=101.2, swing_ps=55.0, sample_ps=0.1,
-             ring_A=4048.0, ring_cells=8, ring_bend_ps=150.0, ring_slide_ps=300.0, ring_settle_ps=60.0)
+             ring_A=4048.0, ring_cells=4, ring_bend_ps=100.0, ring_slide_ps=150.0, ring_settle_ps=30.0,
+             reference_skip=["dt-0.25", "cells-1"])
 
 
 class NotAvailable(Exception):
@@ -199,7 +200,8 @@ def main(argv=None):
     if args.settings:
         wanted = args.settings.split(",")
         chosen = [s for s in knobs.SETTINGS if s[0] in wanted]
-    ref_ov, ref_used = knobs.combine(knobs.REFERENCE_FROM, avail)
+    ref_ov, ref_used = knobs.combine([i for i in knobs.REFERENCE_FROM if i not in cfg.get("reference_skip", [])],
+                                     avail)
     ring_ref_ov, ring_ref_used = knobs.combine([i for i in knobs.REFERENCE_FROM if i not in knobs.RING_REFERENCE_SKIP],
                                                avail)
     rec_ov, rec_used = knobs.combine(knobs.RECOMMENDED_FROM, avail)

@@ -146,6 +146,8 @@ def probe(sc):
         st["steps"] = 1
         st.pop("min_steps", None)
         st.pop("until_max_force", None)
+        # a kinematic drive squeezed into one step would tear the chain; dt does not depend on it
+        st["action"] = [a for a in st.get("action", []) if a["type"] != "bend_loop"]
     return sc
 
 
