@@ -11,7 +11,7 @@ endforeach()
 
 # Kokkos tests: one executable each, every test instantiated for every
 # backend compiled in (see backend_harness.hpp); Kokkos starts in test_main.
-foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run reference actions)
+foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run reference actions vibration)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -34,3 +34,11 @@ set_tests_properties(cli_generate_with_set_override PROPERTIES
   PASS_REGULAR_EXPRESSION "elements: 1200.*box: \\[0, 143.5.*p.*generator: bundle, requested 1200, seed 3")
 add_test(NAME cli_rejects_bad_set COMMAND cntdem generate ${CMAKE_SOURCE_DIR}/configs/film.toml --set generator.elemnts=5)
 set_tests_properties(cli_rejects_bad_set PROPERTIES WILL_FAIL TRUE)
+
+# The accuracy study (perf/accuracy) in its quick mode, end to end: every
+# observable, a few knob settings, the tables and pictures, then a check that
+# the outputs exist, their errors are finite, each Pareto front is non-empty and
+# the paper baseline gives the physics it is known to give.
+add_test(NAME study_accuracy_quick
+  COMMAND /bin/sh -c "/usr/bin/python3 '${CMAKE_SOURCE_DIR}/perf/accuracy/accuracy.py' --quick --cntdem '$<TARGET_FILE:cntdem>' --out '${CMAKE_BINARY_DIR}/accuracy-quick' && /usr/bin/python3 '${CMAKE_SOURCE_DIR}/perf/accuracy/check_outputs.py' '${CMAKE_BINARY_DIR}/accuracy-quick'")
+set_tests_properties(study_accuracy_quick PROPERTIES TIMEOUT 900 PROCESSORS 2 LABELS study)

@@ -114,7 +114,7 @@ struct Scene {
     long thermo_every = 0;       // 0 = about 200 lines over the run
     bool h5md = true, dump = true, plots = true;
   } output;
-  std::string analysis = "none"; // ring | tube_pair | beam | none
+  std::string analysis = "none"; // ring | tube_pair | beam | vibration | none
   BoxSpec box;
   GeneratorSpec generator;
   std::vector<std::string> overrides;  // --set key=value, in order, as given
