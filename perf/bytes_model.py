@@ -1,0 +1,77 @@
+"""Bytes each kernel group must move through device memory per element-step
+(double precision, every input read once and every output written once;
+neighbour positions re-read through the cache are not counted).
+
+Counts follow the Views each kernel touches (kernels/*.hpp). Symbols:
+  b  = bonds per element (~1 for long tubes)
+  m  = neighbour-list entries per element (full list, both directions)
+  c  = vdW choices per element (nearest rule: ~ one per adjacent tube run)
+A kernel label that is not modelled here is reported as such, never guessed.
+See perf/BYTES.md for the derivation of each line."""
+
+D, I = 8, 4  # bytes of a double and an int
+
+
+def per_element(label, b, m, c):
+    """Bytes per element-step of the timer label, or None when not modelled."""
+    model = {
+        # f, t written
+        "clear_forces": 6 * D,
+        # per bond: ends 2I, stiffness 4D, bond memory (normal 3, fn 1, shear 3,
+        # twist 1, bend 3 doubles) read + written, outputs f_j, m_j, x_c (9D) + energy D;
+        # element x, v, omega read once per element (9D)
+        "bonds::parallel_bond": 9 * D + b * (2 * I + 4 * D + 2 * 11 * D + 9 * D + D),
+        # per element: x read, offsets 2I, incidence 2b ints, per bond end the
+        # stored f_j, m_j, x_c read once per bond (9D per bond), f and t read + written
+        "bonds::gather": 3 * D + 2 * I + 2 * b * I + b * 9 * D + 2 * 6 * D,
+        # max |x - x_build|: two position arrays read
+        "vdw::displacement_check": 2 * 3 * D,
+        # x, tube, index read once per element; offsets, row of m ints; choices
+        # written (j int + 3D force), count int, energy D
+        "vdw::nearest_choose": 3 * D + 2 * I + 2 * I + m * I + c * (I + 3 * D) + I + D,
+        # own choices read, row of m ints, neighbours' choice counts/ids through
+        # cache (counted once per element: I + c*I), f read + written
+        "vdw::nearest_gather": I + c * 3 * D + 2 * I + m * I + I + c * I + 2 * 3 * D,
+        # force, torque, mass, inertia, mask read; v, omega, x (3D each) and q (4D) read + written
+        "integrate::leapfrog_damped": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D),
+        "integrate::leapfrog": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D),
+    }
+    return model.get(label)
+
+
+def parameters(rec):
+    n = max(rec.get("elements", 1), 1)
+    b = rec.get("bonds", 0) / n
+    m = rec.get("neighbor_list", {}).get("pairs", 0) / n
+    c = rec.get("vdw_choices_per_element", 4.0)
+    return b, m, c
+
+
+def bandwidth_table(rec, copy_bandwidth_gbs=None):
+    """Per-kernel bytes/element-step, achieved GB/s and fraction of the copy
+    bandwidth, plus totals for the modelled kernels."""
+    b, m, c = parameters(rec)
+    n, steps = rec["elements"], max(rec["steps"], 1)
+    rows, tot_bytes, tot_time, unmodelled = [], 0.0, 0.0, []
+    for label, k in rec.get("kernels", {}).items():
+        per = per_element(label, b, m, c)
+        if per is None:
+            unmodelled.append(label)
+            continue
+        calls = max(k["calls"], 1)
+        byts = per * n * calls
+        gbs = byts / k["seconds"] / 1e9 if k["seconds"] > 0 else float("nan")
+        rows.append({"kernel": label, "bytes_per_element_step": per, "achieved_GBps": gbs,
+                     "fraction_of_copy": gbs / copy_bandwidth_gbs if copy_bandwidth_gbs else None})
+        tot_bytes += byts
+        tot_time += k["seconds"]
+    total = {"bytes_per_element_step": tot_bytes / (n * steps),
+             "achieved_GBps": tot_bytes / tot_time / 1e9 if tot_time > 0 else float("nan")}
+    if copy_bandwidth_gbs:
+        total["fraction_of_copy"] = total["achieved_GBps"] / copy_bandwidth_gbs
+        # the floor: every modelled byte moved at the copy bandwidth
+        total["floor_time_per_step_s"] = tot_bytes / steps / (copy_bandwidth_gbs * 1e9)
+        total["measured_time_per_step_s"] = rec["kernel_time_s"] / steps
+        total["fraction_of_floor"] = total["floor_time_per_step_s"] / total["measured_time_per_step_s"]
+    return {"params": {"bonds_per_element": b, "neighbors_per_element": m, "choices_per_element": c},
+            "kernels": rows, "total": total, "not_modelled": unmodelled}

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Scaling benchmark: time per step against N for each generator scene (film,
+bundle, agglomerate), from 10^3 up to --max-n (10^6 on CPU, 10^7 on a GPU),
+on one backend. Writes <out>/scaling_<backend>.{json,md,png}; the PNG is
+log-log with the ideal-linear line through the largest run.
+
+Usage: perf/scaling.sh [--backend openmp|cuda|serial] [--max-n N] [--quick]"""
+import argparse
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import bench_lib as bl  # noqa: E402
+import bytes_model  # noqa: E402
+
+GENERATORS = ("film", "bundle", "agglomerate")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--backend", default="")
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--max-n", type=float, default=0, help="default 1e7 on cuda, 1e6 otherwise")
+    ap.add_argument("--work", type=float, default=0, help="element-steps per run (default 3e7 CPU, 1e9 GPU)")
+    ap.add_argument("--generators", default=",".join(GENERATORS))
+    ap.add_argument("--copy-bandwidth", type=float, default=0)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", default=os.path.join(bl.ROOT, "perf", "results"))
+    a = ap.parse_args()
+    binp = bl.binary()
+    avail = bl.backends(binp)
+    backend = a.backend or ("cuda" if "cuda" in avail else "openmp" if "openmp" in avail else "serial")
+    gpu = backend == "cuda"
+    max_n = a.max_n or (1e7 if gpu else 1e6)
+    work = a.work or (1e9 if gpu else 3e7)
+    if a.quick:
+        max_n, work = 1e4, 2e5
+    sizes = [int(10 ** e) for e in range(3, int(round(math.log10(max_n))) + 1)]
+    copy_bw = a.copy_bandwidth
+    if gpu and not copy_bw:
+        from bench_backends import measure_copy_bandwidth
+        copy_bw = measure_copy_bandwidth(binp)
+    rows = []
+    for g in a.generators.split(","):
+        for n in sizes:
+            steps = int(max(20, min(20000, work / n)))
+            tag = f"{g}-{n}-{backend}"
+            print(f"[scaling] {tag}: {steps} steps", file=sys.stderr, flush=True)
+            try:
+                rec = bl.run(binp, os.path.join(bl.ROOT, "configs", f"{g}.toml"), os.path.join(bl.ROOT, "out", "scaling", tag),
+                             backend, a.threads or None, [f"generator.elements={n}", f"stage[0].steps={steps}"] + bl.QUIET_OUTPUT)
+            except Exception as e:
+                rows.append({"generator": g, "target_n": n, "error": str(e)[-400:]})
+                print(f"[scaling] {tag} failed: {str(e)[-300:]}", file=sys.stderr)
+                continue
+            row = {"generator": g, "target_n": n, "elements": rec["elements"], "steps": rec["steps"],
+                   "time_per_step_s": rec["kernel_time_s"] / max(rec["steps"], 1),
+                   "element_steps_per_s": rec["element_steps_per_s"], "wall_time_s": rec["wall_time_s"],
+                   "neighbors_per_element": rec.get("neighbor_list", {}).get("pairs", 0) / max(rec["elements"], 1),
+                   "kernel_share": {k: v["share"] for k, v in rec.get("kernels", {}).items()},
+                   "device": rec.get("device"), "threads": rec.get("threads"), "git_hash": bl.git_hash(rec),
+                   "command": rec["command"]}
+            if gpu and copy_bw:
+                row["bandwidth"] = bytes_model.bandwidth_table(rec, copy_bw)
+            rows.append(row)
+    os.makedirs(a.out, exist_ok=True)
+    stem = os.path.join(a.out, f"scaling_{backend}" + ("_quick" if a.quick else ""))
+    meta = {"cpu": bl.cpu_name(), "gpu": bl.gpu_name() if gpu else None, "backend": backend,
+            "copy_bandwidth_GBps": copy_bw or None}
+    json.dump({"machine": meta, "rows": rows}, open(stem + ".json", "w"), indent=2)
+    with open(stem + ".md", "w") as f:
+        f.write(f"# Scaling, {backend} backend\n\nMachine: {meta['cpu']}" + (f"; GPU {meta['gpu']}" if meta["gpu"] else "") +
+                f"\nCommand: `perf/scaling.sh --backend {backend}{' --quick' if a.quick else ''}`\n\n")
+        f.write("| generator | N | steps | neighbours/element | time/step (s) | element-steps/s | top kernels |" + (" fraction of copy bw |" if gpu else "") + "\n")
+        f.write("|---|---|---|---|---|---|---|" + ("---|" if gpu else "") + "\n")
+        for r in rows:
+            if "error" in r:
+                f.write(f"| {r['generator']} | {r['target_n']} | failed: {r['error'][:100]} |||||\n")
+                continue
+            sh = ", ".join(f"{k} {v:.0%}" for k, v in sorted(r["kernel_share"].items(), key=lambda kv: -kv[1])[:3])
+            extra = ""
+            if gpu and "bandwidth" in r:
+                extra = f" {r['bandwidth']['total'].get('fraction_of_copy', float('nan')):.0%} |"
+            f.write(f"| {r['generator']} | {r['elements']} | {r['steps']} | {r['neighbors_per_element']:.1f} | "
+                    f"{r['time_per_step_s']:.3e} | {r['element_steps_per_s']:.3e} | {sh} |{extra}\n")
+    plot(stem + ".png", rows, backend, meta)
+    print(open(stem + ".md").read())
+
+
+def plot(path, rows, backend, meta):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for g, color in zip(GENERATORS, ("C0", "C1", "C2")):
+        rs = [r for r in rows if r.get("generator") == g and "error" not in r]
+        if not rs:
+            continue
+        ns = [r["elements"] for r in rs]
+        ts = [r["time_per_step_s"] for r in rs]
+        ax.loglog(ns, ts, "o-", color=color, label=g)
+        # ideal linear scaling through the largest run
+        ax.loglog([ns[0], ns[-1]], [ts[-1] * ns[0] / ns[-1], ts[-1]], "--", color=color, alpha=0.5, lw=1)
+    ax.plot([], [], "k--", alpha=0.5, lw=1, label="ideal linear (through largest N)")
+    ax.set_xlabel("elements N")
+    ax.set_ylabel("time per step (s)")
+    ax.set_title(f"cntdem scaling, {backend}: " + (meta["gpu"] or meta["cpu"])[:50], fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
