@@ -7,7 +7,7 @@ Counts follow the Views each kernel touches (kernels/*.hpp). Symbols:
   m  = neighbour-list entries per element (full list, both directions)
   c  = vdW choices per element (nearest rule: ~ one per adjacent tube run)
 A kernel label that is not modelled here is reported as such, never guessed.
-See perf/BYTES.md for the derivation of each line."""
+Each line of the table below gives the derivation of its count."""
 
 D, I = 8, 4  # bytes of a double and an int
 
