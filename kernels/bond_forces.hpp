@@ -1,8 +1,9 @@
 #pragma once
-// Applies the parallel-bond law to every bond, then gathers the bond forces and
-// moments onto the elements through the element->bond incidence list. The
-// gather is per element, so sums are in a fixed order on every backend
-// (bitwise-reproducible, no atomics).
+// Applies the incremental parallel-bond law to every bond, then gathers the
+// bond forces and moments onto the elements through the element->bond
+// incidence list (kernels/bond_gather.hpp: per element, fixed order, no
+// atomics).
+#include "bond_gather.hpp"
 #include "parallel_bond.hpp"
 #include "system_state.hpp"
 
@@ -86,38 +87,25 @@ class BondForces {
         });
   }
 
-  // force/torque += bond contributions. The force acts at the contact point,
-  // so each end also receives the moment of that force about its centre.
-  void gather(const S& s) const {
-    auto x = s.x, f = s.force, t = s.torque;
-    auto offsets = s.incidence_offsets, inc = s.incidence;
-    auto fj = force_j_, mj = moment_j_, xc = contact_;
-    const PeriodicBox box = s.box;
-    Kokkos::parallel_for(
-        "cntdem::bond::gather", Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int e) {
-          const Vec3<double> xe{x(e, 0), x(e, 1), x(e, 2)};
-          Vec3<double> fe, te;
-          for (int k = offsets(e); k < offsets(e + 1); ++k) {
-            const int b = inc(k) >> 1;
-            const double sign = (inc(k) & 1) ? 1.0 : -1.0;  // end j gets +, end i gets -
-            const Vec3<double> fb = Vec3<double>{fj(b, 0), fj(b, 1), fj(b, 2)} * sign;
-            const Vec3<double> mb = Vec3<double>{mj(b, 0), mj(b, 1), mj(b, 2)} * sign;
-            const Vec3<double> lever = box.minimum_image(Vec3<double>{xc(b, 0), xc(b, 1), xc(b, 2)} - xe);
-            fe += fb;
-            te += mb + cross(lever, fb);
-          }
-          f(e, 0) += fe.x; f(e, 1) += fe.y; f(e, 2) += fe.z;
-          t(e, 0) += te.x; t(e, 1) += te.y; t(e, 2) += te.z;
-        });
-  }
+  // force/torque += bond contributions (kernels/bond_gather.hpp).
+  void gather(const S& s) const { gather_bond_loads(s, force_j_, moment_j_, contact_); }
 
-  double energy() const {
-    double e = 0;
-    auto en = energy_;
-    Kokkos::parallel_reduce(
-        "cntdem::bond::energy", Kokkos::RangePolicy<ExecSpace>(0, static_cast<int>(en.extent(0))),
-        KOKKOS_LAMBDA(const int b, double& acc) { acc += en(b); }, e);
-    return e;
+  double energy() const { return sum_bond_scalar<ExecSpace>(energy_, "cntdem::bond::energy"); }
+
+  // Per-bond loads of the last compute(): force on end j at the contact point,
+  // moment on end j about it.
+  const typename S::Vec& force_on_j() const { return force_j_; }
+  const typename S::Vec& moment_on_j() const { return moment_j_; }
+
+  // The bond memory between steps, by name (what a checkpoint must keep):
+  // calls visit(name, view) for each View.
+  template <class Visit>
+  void for_each_state_view(Visit&& visit) const {
+    visit("normal", normal_);
+    visit("normal_force", normal_force_);
+    visit("shear_force", shear_);
+    visit("twist_moment", twist_);
+    visit("bend_moment", bend_);
   }
 
  private:

@@ -33,6 +33,8 @@ class BondStage final : public ForceStage<ExecSpace> {
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
   double energy() const override { return bonds_.energy(); }
+  // The bond memory Views: forces().for_each_state_view(visit).
+  const BondForces<ExecSpace>& forces() const { return bonds_; }
 
  private:
   BondForces<ExecSpace> bonds_;

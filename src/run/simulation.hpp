@@ -17,6 +17,7 @@
 #include "observables.hpp"
 #include "run/force_stages.hpp"
 #include "run/kernel_timers.hpp"
+#include "run/total_bond_stage.hpp"
 #include "scene/scene.hpp"
 
 namespace cntdem {
@@ -93,7 +94,12 @@ class Simulation {
   Simulation(const Scene& scene, const HostSystem& host)
       : scene_(scene), host_(host), dt_(choose_time_step(scene, host)) {
     upload();
-    if (scene.has("bonds") && s_.n_bonds > 0) stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_));
+    if (scene.has("bonds") && s_.n_bonds > 0) {
+      if (scene.bonds.formulation == "total")
+        stages_.push_back(std::make_unique<TotalBondStage<ExecSpace>>(s_));
+      else
+        stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_));
+    }
     if (scene.has("vdw")) {
       const TubeParams& p = host.types.at(0);
       auto v = std::make_unique<VdwStage<ExecSpace>>(s_, scene, p, vdw_neighbor_params(scene, p));

@@ -67,7 +67,7 @@ struct Scene {
   std::vector<GroupSpec> groups;
   std::vector<StageSpec> stages;
 
-  struct Bonds { std::string formulation = "incremental"; } bonds;
+  struct Bonds { std::string formulation = "incremental"; } bonds;  // incremental | total
   struct Vdw {
     std::string rule = "nearest"; // nearest (paper) | multi (multiple-neighbour, offset-independent)
     std::string energy = "eq1";   // eq1 (paper) | eq2 (exact surface integral, tabulated)

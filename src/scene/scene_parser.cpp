@@ -389,7 +389,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   };
   if (const toml::table* t = section("bonds", "bonds")) {
     Reader r(*t, source, "bonds");
-    sc.bonds.formulation = r.str("formulation", "incremental", {"incremental"});
+    sc.bonds.formulation = r.str("formulation", "incremental", {"incremental", "total"});
     r.finish();
   }
   if (const toml::table* t = section("vdw", "vdw")) {

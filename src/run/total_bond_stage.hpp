@@ -1,0 +1,27 @@
+#pragma once
+// The bonds effect with the total (objective) formulation: forces from the
+// current state against the reference formed when the stage is built.
+#include "bond_forces_total.hpp"
+#include "run/force_stages.hpp"
+
+namespace cntdem {
+
+template <class ExecSpace>
+class TotalBondStage final : public ForceStage<ExecSpace> {
+ public:
+  explicit TotalBondStage(const SystemState<ExecSpace>& s) : bonds_(s) {}
+  std::string label() const override { return "bonds"; }
+  // Nothing is integrated: the increment time is not needed.
+  void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
+    timers.time("bonds::parallel_bond_total", [&] { bonds_.compute(s); });
+    timers.time("bonds::gather", [&] { bonds_.gather(s); });
+  }
+  double energy() const override { return bonds_.energy(); }
+  // The reference-state Views: forces().for_each_state_view(visit).
+  const BondForcesTotal<ExecSpace>& forces() const { return bonds_; }
+
+ private:
+  BondForcesTotal<ExecSpace> bonds_;
+};
+
+}  // namespace cntdem
