@@ -1,5 +1,5 @@
 // A run that goes unstable midway (a time step forced above the critical one)
-// is stopped by the NaN trap with the step and element named, and leaves
+// is stopped (stability guard or NaN trap) with the step and element named, and leaves
 // readable outputs: run.json says why, the H5MD file opens with the frames
 // written so far, the thermo log has its lines.
 #include <gtest/gtest.h>
@@ -36,7 +36,11 @@ TEST(FailedRun, LeavesReadableOutputs) {
   ASSERT_TRUE(rf.good());
   const auto rec = nlohmann::json::parse(rf);
   const std::string status = rec["status"];
-  EXPECT_EQ(status.rfind("failed: non-finite state at step", 0), 0u) << status;
+  // stopped by the stability guard before the state overflows (or, should it
+  // ever slip past the guard, by the NaN trap)
+  EXPECT_TRUE(status.rfind("failed: unstable integration at step", 0) == 0 ||
+              status.rfind("failed: non-finite state at step", 0) == 0)
+      << status;
   EXPECT_TRUE(rec.contains("failed_element"));
   EXPECT_LT(rec["failed_at_step"].get<long>(), 100000);
 

@@ -264,6 +264,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         sim.advance();
       }
       stages.push_back({{"name", st.name},
+                        {"method", st.method},
                         {"first_step", start},
                         {"start_time_ps", start_time},
                         {"steps", sim.step_count() - start},
@@ -282,6 +283,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     rec["stages"] = stages;
     rec["failed_at_step"] = sim.step_count();
     if (auto* nf = dynamic_cast<const NonFiniteError*>(&e)) rec["failed_element"] = nf->element();
+    if (auto* ie = dynamic_cast<const InstabilityError*>(&e)) rec["failed_element"] = ie->element();
     write_record();
     throw;
   }

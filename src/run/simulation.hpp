@@ -1,8 +1,10 @@
 #pragma once
 // One simulation on one execution space: the element state in Views, the
 // pipeline of force stages the scene asked for, the stage protocol (loads,
-// drives, stop criteria) and the leapfrog step.
+// drives, stop criteria) and the time integration (leapfrog, velocity Verlet,
+// or FIRE minimisation in a stage that asks for it).
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -12,6 +14,7 @@
 
 #include "bend_loop_drive.hpp"
 #include "build/host_system.hpp"
+#include "fire.hpp"
 #include "group_actions.hpp"
 #include "leapfrog.hpp"
 #include "observables.hpp"
@@ -19,11 +22,14 @@
 #include "run/kernel_timers.hpp"
 #include "run/total_bond_stage.hpp"
 #include "scene/scene.hpp"
+#include "stability_guard.hpp"
+#include "velocity_verlet.hpp"
 
 namespace cntdem {
 
 // Energies and health at one step, measured between the force evaluation and
-// the position update (x and F at time t; velocities at t - dt/2).
+// the position update (x and F at time t; velocities at t - dt/2 for leapfrog,
+// at t for velocity Verlet).
 struct Thermo {
   long step = 0;
   double time = 0;  // ps
@@ -48,6 +54,20 @@ struct HostState {
 class NonFiniteError : public std::runtime_error {
  public:
   NonFiniteError(int element, long step, const std::string& what)
+      : std::runtime_error(what), element_(element), step_(step) {}
+  int element() const { return element_; }
+  long step() const { return step_; }
+
+ private:
+  int element_;
+  long step_;
+};
+
+// Raised by the stability guard: an element moves faster than any stable run
+// can (see kernels/stability_guard.hpp); names the element and step.
+class InstabilityError : public std::runtime_error {
+ public:
+  InstabilityError(int element, long step, const std::string& what)
       : std::runtime_error(what), element_(element), step_(step) {}
   int element() const { return element_; }
   long step() const { return step_; }
@@ -100,6 +120,7 @@ class Simulation {
       else
         stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_));
     }
+    velocity_verlet_ = scene.time.integrator == "velocity_verlet";
     if (scene.has("vdw")) {
       const TubeParams& p = host.types.at(0);
       auto v = std::make_unique<VdwStage<ExecSpace>>(s_, scene, p, vdw_neighbor_params(scene, p));
@@ -107,9 +128,17 @@ class Simulation {
       stages_.push_back(std::move(v));
     }
     set_damping(-1, -1);
-    double rmin = 1e300;
-    for (const auto& p : host.types) rmin = std::min(rmin, p.radius);
+    double rmin = 1e300, spacing = 1e300;
+    dt_undamped_ = 1e300;
+    for (const auto& p : host.types) {
+      rmin = std::min(rmin, p.radius);
+      spacing = std::min(spacing, p.spacing);
+      dt_undamped_ = std::min(dt_undamped_, p.dt_critical);
+    }
     torque_scale_ = 1.0 / rmin;
+    guard_speed_ = spacing / dt_undamped_;
+    guard_spin_ = 1.0 / dt_undamped_;
+    guard_ = StabilityGuard<ExecSpace>(s_.n, guard_speed_, guard_spin_);
   }
 
   double dt() const { return dt_; }
@@ -120,6 +149,14 @@ class Simulation {
   const Scene& scene() const { return scene_; }
   const HostSystem& host() const { return host_; }
   const VdwStage<ExecSpace>* vdw() const { return vdw_; }
+  // The bond stage (either formulation), or null when the scene has no bonds.
+  const ForceStage<ExecSpace>* bonds() const {
+    for (const auto& st : stages_)
+      if (st->label() == "bonds") return st.get();
+    return nullptr;
+  }
+  bool minimizing() const { return fire_active_; }
+  const FireController& fire() const { return fire_; }
   std::vector<std::string> pipeline() const {
     std::vector<std::string> out;
     for (const auto& st : stages_) out.push_back(st->label());
@@ -131,6 +168,23 @@ class Simulation {
   void begin_stage(const StageSpec& st) {
     stage_ = &st;
     set_damping(st.local_alpha, st.viscous_rate);
+    fire_active_ = st.method == "fire";
+    if (fire_active_) {
+      // FIRE steers the velocities itself: no damping, and a fresh controller
+      // (steps in units of the undamped critical step)
+      damping_ = Damping{};
+      damped_ = false;
+      FireParams fp;
+      fp.dt_max = st.fire.dt_max;
+      fp.dt_start = st.fire.dt_start > 0 ? st.fire.dt_start : std::min(dt_ / dt_undamped_, fp.dt_max);
+      fp.dt_min = std::min(st.fire.dt_min, fp.dt_start);
+      fp.alpha_start = st.fire.alpha_start;
+      fp.f_alpha = st.fire.f_alpha;
+      fp.f_inc = st.fire.f_inc;
+      fp.f_dec = st.fire.f_dec;
+      fp.n_delay = st.fire.n_delay;
+      fire_ = FireController(fp, dt_undamped_);
+    }
     stage_start_ = step_;
     clear_dof_mask(s_);
     actions_.clear();
@@ -177,19 +231,29 @@ class Simulation {
 
   // Forces at the current positions; kept separate from the update so that
   // thermo and frames see x(t) and F(t) together.
-  // Incremental bonds integrate the motion since the last call, so forces are
-  // computed at most once per step.
+  // Incremental bonds integrate the motion since the last call (the velocities
+  // in the state times the step that moved it), so forces are computed at most
+  // once per step. After a velocity Verlet drift this also closes the step
+  // with the second half kick, so velocities are at full steps from here on.
   void compute_forces() {
     if (forces_step_ == step_) return;
     forces_step_ = step_;
     timers_.time("clear_forces", [&] { clear_forces(s_); });
-    const double dt_inc = first_evaluation_ ? 0.0 : dt_;
-    first_evaluation_ = false;
-    for (auto& st : stages_) st->compute(s_, dt_inc, timers_);
+    for (auto& st : stages_) st->compute(s_, last_move_dt_, timers_);
     if (stage_) {
       const double frac = stage_progress(1);
       for (const auto& [ga, ramp] : actions_)
         timers_.time("actions::group", [&] { apply_group_action(s_, ga, ramp_factor(ramp, frac)); });
+    }
+    if (pending_close_) {
+      pending_close_ = false;
+      guard_.step = step_;
+      if (damped_)
+        timers_.time("integrate::velocity_verlet_damped",
+                     [&] { velocity_verlet_close<ExecSpace, true>(s_, dt_, damping_, guard_); });
+      else
+        timers_.time("integrate::velocity_verlet",
+                     [&] { velocity_verlet_close<ExecSpace, false>(s_, dt_, damping_, guard_); });
     }
   }
 
@@ -199,10 +263,29 @@ class Simulation {
       const double lam = smooth_ramp(stage_progress(1));
       for (const auto& d : drives_) timers_.time("actions::bend_loop", [&] { d.apply(s_, lam, dt_); });
     }
-    if (damped_)
-      timers_.time("integrate::leapfrog_damped", [&] { leapfrog_step<ExecSpace, true>(s_, dt_, damping_); });
-    else
-      timers_.time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s_, dt_, damping_); });
+    guard_.step = step_;
+    if (fire_active_) {
+      FireSums sums;
+      timers_.time("fire::power", [&] { sums = fire_sums(s_); });
+      const FireController::Decision d = fire_.decide(sums);
+      timers_.time("fire::step", [&] { fire_step(s_, d, guard_); });
+      last_move_dt_ = d.dt;
+    } else if (velocity_verlet_) {
+      if (damped_)
+        timers_.time("integrate::velocity_verlet_damped",
+                     [&] { velocity_verlet_open<ExecSpace, true>(s_, dt_, damping_, guard_); });
+      else
+        timers_.time("integrate::velocity_verlet",
+                     [&] { velocity_verlet_open<ExecSpace, false>(s_, dt_, damping_, guard_); });
+      pending_close_ = true;
+      last_move_dt_ = dt_;
+    } else {
+      if (damped_)
+        timers_.time("integrate::leapfrog_damped", [&] { leapfrog_step<ExecSpace, true>(s_, dt_, damping_, guard_); });
+      else
+        timers_.time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s_, dt_, damping_, guard_); });
+      last_move_dt_ = dt_;
+    }
     ++step_;
     time_ = step_ * dt_;  // no accumulated round-off
   }
@@ -225,8 +308,10 @@ class Simulation {
     return t;
   }
 
-  // Throws NonFiniteError naming the first bad element.
+  // Throws InstabilityError when an element outruns the stability guard,
+  // NonFiniteError naming the first bad element when the state is not finite.
   void check_health() {
+    check_stability();
     const int bad = first_non_finite(s_);
     if (bad >= 0)
       throw NonFiniteError(bad, step_,
@@ -252,6 +337,31 @@ class Simulation {
       h.vdw_choice_count.assign(cm.data(), cm.data() + s_.n);
     }
     return h;
+  }
+
+  // The stability guard (kernels/stability_guard.hpp): the update kernels
+  // freeze any element whose free velocity reaches a bond length, or whose
+  // spin a radian, per critical step; an unstable integration crosses that
+  // long before inf/NaN. Here the record is read and the run stopped.
+  void check_stability() {
+    GuardTrip trip;
+    timers_.time("observe::stability_guard", [&] { trip = first_trip(guard_); });
+    if (trip.step < 0) return;
+    const int e = trip.element;
+    // (the failure path: whole mirrors, no strided device subviews)
+    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.v);
+    auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.omega);
+    const double speed = std::sqrt(v(e, 0) * v(e, 0) + v(e, 1) * v(e, 1) + v(e, 2) * v(e, 2));
+    const double spin = std::sqrt(w(e, 0) * w(e, 0) + w(e, 1) * w(e, 1) + w(e, 2) * w(e, 2));
+    const double dtc = critical_time_step(host_, scene_);
+    char buf[640];
+    std::snprintf(buf, sizeof buf,
+                  "unstable integration at step %ld: element %d (tube %d, index %d) reached %.3g A/ps and %.3g rad/ps, "
+                  "beyond one bond length (%.3g A/ps) or one radian (%.3g rad/ps) per critical time step; dt = %.4g fs "
+                  "is %.3g x the critical step %.4g fs%s. Use a smaller dt or 'safety'.",
+                  trip.step, e, host_.tube[e], host_.index[e], speed, spin, guard_speed_, guard_spin_, dt_ * 1e3,
+                  dt_ / dtc, dtc * 1e3, fire_active_ ? " (in a FIRE stage)" : "");
+    throw InstabilityError(e, trip.step, buf);
   }
 
   // Progress in [0,1] of the current stage after `ahead` more steps.
@@ -359,8 +469,15 @@ class Simulation {
   double dt_;
   long step_ = 0;
   double time_ = 0;
-  bool first_evaluation_ = true;
   long forces_step_ = -1;
+  double last_move_dt_ = 0;     // the step of the last position update (0 before any)
+  bool velocity_verlet_ = false;
+  bool pending_close_ = false;  // a velocity Verlet drift awaits its closing half kick
+  bool fire_active_ = false;
+  FireController fire_;
+  double dt_undamped_ = 0;      // critical step without damping, ps
+  double guard_speed_ = 0, guard_spin_ = 0;  // stability guard limits, A/ps and rad/ps
+  StabilityGuard<ExecSpace> guard_;
   double torque_scale_ = 0;
   std::vector<std::unique_ptr<ForceStage<ExecSpace>>> stages_;
   VdwStage<ExecSpace>* vdw_ = nullptr;

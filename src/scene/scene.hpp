@@ -56,6 +56,19 @@ struct StageSpec {
   double local_alpha = -1;      // damping for this stage; < 0 = the scene's [damping]
   double viscous_rate = -1;     // 1/ps; < 0 = the scene's [damping]
   std::vector<ActionSpec> actions;
+  // How the stage advances: "dynamics" (the scene's integrator, with damping)
+  // or "fire" (FIRE energy minimisation with rotations; no damping).
+  std::string method = "dynamics";
+  struct Fire {                 // [stage.fire]; steps as fractions of the critical step
+    double dt_start = 0;        // 0 = the scene's dt (at most dt_max)
+    double dt_max = 0.5;
+    double dt_min = 0.02;
+    double alpha_start = 0.25;
+    double f_alpha = 0.99;
+    double f_inc = 1.1;
+    double f_dec = 0.5;
+    int n_delay = 5;
+  } fire;
 };
 
 struct Scene {
@@ -85,6 +98,7 @@ struct Scene {
     double dt = 0;               // ps; 0 = safety x critical step
     double safety = 0.5;
     bool allow_above_critical = false;
+    std::string integrator = "leapfrog";  // leapfrog | velocity_verlet
   } time;
   struct Output {
     long frame_every = 0;        // 0 = about 40 frames over the run

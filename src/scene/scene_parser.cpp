@@ -296,6 +296,32 @@ void read_damping(Reader& r, const Scene& sc, double& local_alpha, double& visco
   r.finish();
 }
 
+// How a stage advances: damped dynamics, or FIRE minimisation with its
+// [stage.fire] parameters. FIRE is a minimiser, so prescribed motions and
+// damping, which have no meaning there, are refused.
+void read_stage_method(Reader& r, const std::string& file, StageSpec& s) {
+  s.method = r.str("method", "dynamics", {"dynamics", "fire"});
+  const toml::table* f = r.table("fire");
+  if (f && s.method != "fire") r.fail("fire", "given but the stage's method is not \"fire\"");
+  if (s.method != "fire") return;
+  if (r.has("damping")) r.fail("damping", "a \"fire\" stage runs without damping (FIRE steers the velocities itself)");
+  for (const auto& a : s.actions)
+    if (a.type != "fix" && a.type != "force" && a.type != "moment")
+      r.fail("action", "a \"fire\" stage allows only fix, force and moment actions, not \"" + a.type + "\"");
+  if (!f) return;
+  Reader fr(*f, file, r.path("fire"));
+  auto& p = s.fire;
+  p.dt_max = fr.number("dt_max", p.dt_max, 0.01, 2.0);
+  p.dt_start = fr.number("dt_start", p.dt_start, 0.0, p.dt_max);
+  p.dt_min = fr.number("dt_min", p.dt_min, 1e-4, p.dt_max);
+  p.alpha_start = fr.number("alpha_start", p.alpha_start, 0.0, 1.0);
+  p.f_alpha = fr.number("f_alpha", p.f_alpha, 0.0, 1.0);
+  p.f_inc = fr.number("f_inc", p.f_inc, 1.0, 2.0);
+  p.f_dec = fr.number("f_dec", p.f_dec, 0.01, 1.0);
+  p.n_delay = static_cast<int>(fr.integer("n_delay", p.n_delay, 0, 1000));
+  fr.finish();
+}
+
 void read_stages(Reader& root, Scene& sc) {
   const auto stages = root.tables("stage");
   if (stages.empty()) root.fail("stage", "at least one [[stage]] is required");
@@ -320,6 +346,7 @@ void read_stages(Reader& root, Scene& sc) {
       if (s.actions.back().type == "bend_loop" && k > 0)
         ar.fail("type", "bend_loop must be in the first stage: it starts from the straight tube as built");
     }
+    read_stage_method(r, root.file(), s);
     r.finish();
     sc.stages.push_back(s);
   }
@@ -411,6 +438,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     if (r.has("dt") && sc.time.dt <= 0) r.fail("dt", "must be > 0");
     sc.time.safety = r.number("safety", sc.time.safety, 0.01, 1.0);
     sc.time.allow_above_critical = r.boolean("allow_above_critical", false);
+    sc.time.integrator = r.str("integrator", "leapfrog", {"leapfrog", "velocity_verlet"});
     r.finish();
   }
   read_stages(root, sc);
