@@ -81,3 +81,9 @@ if(CNTDEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# --- long stability studies (perf/stability/case0*.sh build it on demand) ----
+add_executable(bond_integrator_cases EXCLUDE_FROM_ALL perf/stability/bond_integrator_cases.cpp)
+target_include_directories(bond_integrator_cases PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(bond_integrator_cases PRIVATE cntdem_core)
+set_target_properties(bond_integrator_cases PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/perf)

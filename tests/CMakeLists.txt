@@ -12,7 +12,7 @@ endforeach()
 # Kokkos tests: one executable each, every test instantiated for every
 # backend compiled in (see backend_harness.hpp); Kokkos starts in test_main.
 foreach(name vdw_law bond_law neighbor_list vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run reference actions
-             bond_total integrators)
+             bond_total integrators stability)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
