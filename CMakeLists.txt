@@ -18,6 +18,23 @@ find_package(nlohmann_json REQUIRED)
 find_package(tomlplusplus REQUIRED)
 message(STATUS "Kokkos ${Kokkos_VERSION}, devices: ${Kokkos_DEVICES}")
 
+# CUDA build (scripts/build.sh --cuda): the compiler is Kokkos' nvcc_wrapper.
+# Sources that need no Kokkos (parameters, outputs, scene parsing, builders)
+# are compiled by the host compiler alone (--host-only): faster, and headers
+# such as toml++ are not written for nvcc's front end. nvcc_wrapper's host-only
+# path garbles quoted -D values, so these files must not use the CNTDEM_*_DIR /
+# CNTDEM_VERSION string macros.
+if("CUDA" IN_LIST Kokkos_DEVICES)
+  set(CNTDEM_HAS_CUDA ON)
+else()
+  set(CNTDEM_HAS_CUDA OFF)
+endif()
+function(cntdem_host_only)
+  if(CNTDEM_HAS_CUDA)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS --host-only)
+  endif()
+endfunction()
+
 # The git hash is taken at every build, not only at configure time.
 add_custom_target(cntdem_git_hash
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CMAKE_BINARY_DIR}/generated/git_hash.cpp
@@ -61,7 +78,20 @@ add_library(cntdem_core STATIC
   src/run/kokkos_runtime.cpp
   src/run/runner.cpp
   src/run/backend_serial.cpp
-  src/run/backend_openmp.cpp)
+  src/run/backend_openmp.cpp
+  src/run/device_info.cpp
+  src/run/bandwidth.cpp)
+# The CUDA run loop: the same template, instantiated for Kokkos::Cuda when the
+# Kokkos found has it (scripts/build.sh --cuda); physics code is unchanged.
+if(CNTDEM_HAS_CUDA)
+  target_sources(cntdem_core PRIVATE src/run/backend_cuda.cpp)
+endif()
+cntdem_host_only(
+  src/params/quadrature.cpp src/params/vdw_integrals.cpp src/params/chirality.cpp src/params/tube_params.cpp
+  src/params/params_report.cpp src/params/fig3.cpp
+  src/io/h5md_writer.cpp src/io/xdmf_writer.cpp src/io/lammps_dump.cpp src/io/thermo_log.cpp
+  src/scene/quantity.cpp src/scene/scene_parser.cpp src/scene/builtin_scenes.cpp src/build/system_builder.cpp
+  src/analysis/ring_analysis.cpp ${CMAKE_BINARY_DIR}/generated/git_hash.cpp)
 target_include_directories(cntdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/kernels
                            ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cntdem_core PUBLIC cntdem_params cntdem_io Kokkos::kokkos Eigen3::Eigen

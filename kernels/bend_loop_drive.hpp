@@ -45,7 +45,8 @@ struct BendLoopDrive {
   // path at progress lambda_next.
   template <class ExecSpace>
   void apply(const SystemState<ExecSpace>& s, double lambda_next, double dt) const {
-    auto x = s.x, v = s.v, w = s.omega, q = s.q;
+    auto x = s.x, v = s.v, w = s.omega;
+    auto q = s.q;  // a different View type: one auto declaration deduces one type
     auto mask = s.dof_mask;
     auto index = s.index;
     const BendLoopDrive d = *this;

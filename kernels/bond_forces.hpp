@@ -22,7 +22,12 @@ class BondForces {
         moment_j_("cntdem::bond::moment_j", s.n_bonds),
         contact_("cntdem::bond::contact_point", s.n_bonds),
         energy_("cntdem::bond::energy", s.n_bonds) {
-    // Bonds are formed stress-free at the current configuration.
+    form_bonds(s);
+  }
+
+  // Bonds are formed stress-free at the current configuration. (A member
+  // function, not the constructor: nvcc allows no device lambda in a constructor.)
+  void form_bonds(const S& s) {
     auto x = s.x;
     auto ends = s.bond_ends;
     auto normal = normal_;

@@ -60,7 +60,8 @@ class NeighborList {
   long builds() const { return builds_; }
   long pairs() const { return total_; }
 
- private:
+  // The build steps below are public only because nvcc accepts no device
+  // lambda (KOKKOS_LAMBDA) in a private or protected member function.
   void build_cells(const S& s) {
     auto x = s.x;
     const int n = s.n;
@@ -218,6 +219,7 @@ class NeighborList {
         });
   }
 
+ private:
   NeighborParams p_;
   typename S::Vec x_build_;
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;

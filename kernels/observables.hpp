@@ -70,7 +70,8 @@ Observables measure(const SystemState<ExecSpace>& s) {
 // or -1 when all are.
 template <class ExecSpace>
 int first_non_finite(const SystemState<ExecSpace>& s) {
-  auto x = s.x, v = s.v, f = s.force, q = s.q, w = s.omega;
+  auto x = s.x, v = s.v, f = s.force, w = s.omega;
+  auto q = s.q;  // a different View type: one auto declaration deduces one type
   int bad = s.n;
   Kokkos::parallel_reduce(
       "cntdem::observe::nan_trap", Kokkos::RangePolicy<ExecSpace>(0, s.n),

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -10,6 +11,8 @@
 #include "params/fig3.hpp"
 #include "params/params_report.hpp"
 #include "params/tube_params.hpp"
+#include "run/bandwidth.hpp"
+#include "run/device_info.hpp"
 #include "run/kokkos_runtime.hpp"
 #include "run/runner.hpp"
 #include "scene/scene.hpp"
@@ -31,7 +34,8 @@ const char* kUsage =
     "  run [SCENE.toml]   run a scene (no argument: the paper's ring, Fig. 2)\n"
     "  params             print every derived parameter of a tube (Tables 1-3)\n"
     "  fig3               write the data and picture of the paper's Fig. 3\n"
-    "  backends           list the backends compiled into this binary\n"
+    "  backends           list the backends compiled into this binary, and their hardware\n"
+    "  bandwidth          measure the memory copy bandwidth of a backend (GPU: device to device)\n"
     "\n"
     "'cntdem <command> --help' describes each command's options.\n";
 
@@ -67,6 +71,18 @@ const char* kFig3Usage =
     "\n"
     "Writes DIR/fig3.csv (V(D) by Eq. 2, numerical integration, and Eq. 1 for three\n"
     "tube radii) and DIR/fig3.png. Default DIR: out/fig3\n";
+
+const char* kBandwidthUsage =
+    "usage: cntdem bandwidth [--backend B] [--mib N] [--reps R] [--threads N] [--out FILE]\n"
+    "\n"
+    "Copies a View of N MiB into another one in the backend's memory space, R times\n"
+    "after a warm-up, by Kokkos::deep_copy and by a Kokkos copy kernel, checks the\n"
+    "copies, and reports bytes read + written per second (median and best).\n"
+    "The ceiling that per-kernel bandwidths are compared with.\n"
+    "  --backend B   serial | openmp | cuda (default: the best CPU backend)\n"
+    "  --mib N       size of each View in MiB (default 1024 on cuda, 256 on CPUs)\n"
+    "  --reps R      timed repetitions (default 20)\n"
+    "  --out FILE    also write the JSON record to FILE\n";
 
 [[noreturn]] void usage_error(const std::string& msg, const char* usage) {
   std::cerr << "cntdem: " << msg << "\n\n" << usage;
@@ -206,6 +222,65 @@ int cmd_fig3(const std::vector<std::string>& args) {
   }
 }
 
+int cmd_bandwidth(const std::vector<std::string>& args) {
+  if (wants_help(args)) {
+    std::cout << kBandwidthUsage;
+    return 0;
+  }
+  std::string backend = "default", out;
+  double mib = 0;
+  int reps = 20, threads = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) usage_error(a + " needs a value", kBandwidthUsage);
+      return args[++i];
+    };
+    auto number = [&](double lo, double hi) {
+      const std::string v = value();
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (*end || !(x >= lo && x <= hi))
+        usage_error(a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'",
+                    kBandwidthUsage);
+      return x;
+    };
+    if (a == "--backend") backend = value();
+    else if (a == "--mib") mib = number(1, 65536);
+    else if (a == "--reps") reps = static_cast<int>(number(1, 10000));
+    else if (a == "--threads") threads = static_cast<int>(number(1, 4096));
+    else if (a == "--out") out = value();
+    else usage_error("unknown option " + a, kBandwidthUsage);
+  }
+  try {
+    const std::string b = resolve_backend(backend);
+    if (mib <= 0) mib = b == "cuda" ? 1024 : 256;
+    initialize_kokkos(threads);
+    int rc = 0;
+    try {
+      const auto rec = measure_copy_bandwidth(b, mib, reps);
+      std::printf("copy bandwidth on %s (%s), %.0f MiB per View, %d repetitions, bytes read + written:\n", b.c_str(),
+                  rec["device"].get<std::string>().c_str(), mib, reps);
+      for (const auto& [name, m] : rec["methods"].items())
+        std::printf("  %-12s %9.1f GB/s median  %9.1f GB/s best  (%.3f ms median)\n", name.c_str(),
+                    m["GB_per_s_median"].get<double>(), m["GB_per_s_best"].get<double>(), 1e3 * m["median_s"].get<double>());
+      if (!out.empty()) {
+        std::ofstream f(out);
+        if (!f) throw std::runtime_error("cannot write " + out);
+        f << rec.dump(2) << "\n";
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "cntdem bandwidth: " << e.what() << "\n";
+      rc = 1;
+    }
+    finalize_kokkos();
+    return rc;
+  } catch (const std::exception& e) {
+    std::cerr << "cntdem bandwidth: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -219,8 +294,9 @@ int main(int argc, char** argv) {
   if (cmd == "run") return cmd_run(args);
   if (cmd == "params") return cmd_params(args);
   if (cmd == "fig3") return cmd_fig3(args);
+  if (cmd == "bandwidth") return cmd_bandwidth(args);
   if (cmd == "backends") {
-    for (const auto& b : available_backends()) std::cout << b << "\n";
+    for (const auto& b : available_backends()) std::cout << describe_backend(b) << "\n";
     return 0;
   }
   usage_error("unknown command '" + cmd + "'", kUsage);

@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Host-only tests (no Kokkos runtime needed).
+# (In the CUDA build they are compiled by the host compiler alone.)
+cntdem_host_only(test_params.cpp test_io.cpp test_ring_analysis.cpp)
 foreach(name params io scene_errors ring_analysis)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest GTest::gtest_main)
@@ -10,12 +12,17 @@ foreach(name params io scene_errors ring_analysis)
 endforeach()
 
 # Kokkos tests: one executable each, every test instantiated for every
-# backend compiled in (see backend_harness.hpp); Kokkos starts in test_main.
-foreach(name vdw_law bond_law neighbor_list vdw_nearest beam_theory two_tubes pipeline ring_short failed_run reference actions)
+# backend compiled in (see backend_harness.hpp); Kokkos starts in test_main,
+# which exits with 77 (skipped) in a CUDA build on a machine without a GPU.
+# `make kokkos_tests` builds them all (the CUDA build's CI set).
+add_custom_target(kokkos_tests)
+foreach(name vdw_law bond_law neighbor_list vdw_nearest beam_theory two_tubes pipeline ring_short failed_run reference actions
+        backend_parity)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_RETURN_CODE 77)
+  add_dependencies(kokkos_tests test_${name})
 endforeach()
 
 # The command line as a user meets it.
@@ -28,3 +35,13 @@ add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(cli_rejects_bad_scene PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_rejects_unknown_backend COMMAND cntdem run --backend hip)
 set_tests_properties(cli_rejects_unknown_backend PROPERTIES WILL_FAIL TRUE)
+
+# The CUDA build runs a scene on the GPU from the command line; the run record
+# names the backend and the card. Skipped where CUDA finds no GPU.
+if(CNTDEM_HAS_CUDA)
+  add_test(NAME cli_runs_on_cuda COMMAND cntdem run ${CMAKE_SOURCE_DIR}/configs/stretch.toml --backend cuda --no-plots
+           --out ${CMAKE_BINARY_DIR}/cli_cuda)
+  set_tests_properties(cli_runs_on_cuda PROPERTIES
+    PASS_REGULAR_EXPRESSION "element-steps/s: .* on cuda"
+    SKIP_REGULAR_EXPRESSION "CUDA finds no usable GPU")
+endif()

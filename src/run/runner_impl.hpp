@@ -13,6 +13,7 @@
 #include "io/lammps_dump.hpp"
 #include "io/thermo_log.hpp"
 #include "io/xdmf_writer.hpp"
+#include "run/device_info.hpp"
 #include "run/run_environment.hpp"
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
@@ -116,7 +117,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["threads"] = ExecSpace().concurrency();
   rec["kokkos_version"] = std::to_string(KOKKOS_VERSION / 10000) + "." + std::to_string(KOKKOS_VERSION / 100 % 100) + "." +
                           std::to_string(KOKKOS_VERSION % 100);
-  rec["device"] = cpu_model();
+  describe_device(rec, backend);  // CPU model, or the GPU (name, compute capability, memory)
   rec["elements"] = host.n;
   rec["bonds"] = host.bonds.size();
   rec["dt_ps"] = sim.dt();

@@ -199,8 +199,8 @@ class Simulation {
     for (auto& st : stages_) st->compute(s_, dt_inc, timers_);
     if (stage_) {
       const double frac = stage_progress(1);
-      for (const auto& [ga, ramp] : actions_)
-        timers_.time("actions::group", [&] { apply_group_action(s_, ga, ramp_factor(ramp, frac)); });
+      for (const auto& action : actions_)  // (lambdas capture no structured bindings before C++20)
+        timers_.time("actions::group", [&] { apply_group_action(s_, action.first, ramp_factor(action.second, frac)); });
     }
   }
 
