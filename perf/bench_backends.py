@@ -104,11 +104,17 @@ def main():
 
 
 def measure_copy_bandwidth(binp):
+    """Device-to-device copy bandwidth of the card (bytes read + written per
+    second, median of the faster of deep_copy and a copy kernel)."""
     import subprocess
-    r = subprocess.run([binp, "bandwidth", "--backend", "cuda", "--json"], capture_output=True, text=True)
+    import tempfile
+    path = os.path.join(tempfile.mkdtemp(), "bandwidth.json")
+    r = subprocess.run([binp, "bandwidth", "--backend", "cuda", "--mib", "2048", "--reps", "30", "--out", path],
+                       capture_output=True, text=True)
     try:
-        return float(json.loads(r.stdout)["copy_bandwidth_GBps"])
-    except (ValueError, KeyError):
+        m = json.load(open(path))["methods"]
+        return max(v["GB_per_s_median"] for v in m.values())
+    except (OSError, ValueError, KeyError):
         print(f"[bench] no copy bandwidth measured: {r.stderr.strip()[:200]}", file=sys.stderr)
         return 0
 

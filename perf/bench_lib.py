@@ -22,7 +22,17 @@ def binary():
 
 def backends(bin_path):
     out = subprocess.run([bin_path, "backends"], capture_output=True, text=True, check=True).stdout
-    return [l.strip() for l in out.splitlines() if l.strip()]
+    # one line per backend: "name   (hardware)"; a cuda line whose GPU is
+    # missing says so in the parentheses and is left out
+    names = []
+    for line in out.splitlines():
+        if not line.strip():
+            continue
+        name = line.split()[0]
+        if name == "cuda" and ("no usable" in line or "compute capability" not in line):
+            continue
+        names.append(name)
+    return names
 
 
 def cpu_name():
