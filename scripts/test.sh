@@ -4,8 +4,10 @@
 # Where nvcc is found (CUDA_HOME, PATH or /usr/local/cuda), the CUDA
 # configuration (build-cuda/: Serial + OpenMP + CUDA in one binary) is compiled
 # as well, so the GPU path cannot rot on a machine without a GPU. Without a GPU
-# only the program and the Kokkos test binaries are built there (the host-only
-# tests are the same code as in build/) and none of them runs: Kokkos cannot
+# only the program and the backend-parity test are built there (together they
+# instantiate every kernel for Kokkos::Cuda; compiling all test binaries with
+# nvcc would take CI past half an hour on 2 cores; CNTDEM_CUDA_CI_TARGETS
+# widens it, e.g. "cntdem kokkos_tests") and none of them runs: Kokkos cannot
 # start a CUDA build without a GPU. Where CUDA finds a GPU, the CUDA build is
 # complete and its whole suite runs too (every Kokkos test on Kokkos::Cuda).
 #   CNTDEM_CUDA=0  skip the CUDA configuration;  =1  fail if nvcc is missing
@@ -27,12 +29,12 @@ else
 fi
 t0=$(date +%s)
 cuda_dir=$root/build-cuda
-BUILD_DIR=$cuda_dir bash "$root/scripts/build.sh" --cuda cntdem kokkos_tests
+BUILD_DIR=$cuda_dir bash "$root/scripts/build.sh" --cuda ${CNTDEM_CUDA_CI_TARGETS:-cntdem test_backend_parity}
 if "$cuda_dir/cntdem" backends | grep -q '^cuda .*compute capability'; then
   BUILD_DIR=$cuda_dir bash "$root/scripts/build.sh" --cuda
   echo "test: CUDA build compiled ($(( $(date +%s) - t0 )) s); a GPU is here: running its suite"
   (cd "$cuda_dir" && ctest --output-on-failure -j"${CNTDEM_JOBS:-$(nproc)}" "$@")
 else
-  echo "test: CUDA build compiled ($(( $(date +%s) - t0 )) s): build-cuda/cntdem and the Kokkos test binaries;" \
+  echo "test: CUDA build compiled ($(( $(date +%s) - t0 )) s): build-cuda/cntdem and test_backend_parity;" \
        "no GPU here, so its tests did not run ($("$cuda_dir/cntdem" backends | sed -n 's/^cuda *//p'))"
 fi
