@@ -120,7 +120,8 @@ class VdwMulti {
     auto x = s.x;
     auto f = s.force;
     auto tube = s.tube, index = s.index;
-    auto offsets = nl.offsets(), nb = nl.neighbors();
+    auto offsets = nl.offsets();
+    auto nb = nl.neighbors();
     auto tau = tau_;
     auto inv_q = inv_q_;
     auto link = link_;

@@ -40,7 +40,8 @@ class VdwNearest {
   void choose(const S& s, const NeighborList<ExecSpace>& nl) {
     auto x = s.x;
     auto tube = s.tube;
-    auto offsets = nl.offsets(), nb = nl.neighbors();
+    auto offsets = nl.offsets();
+    auto nb = nl.neighbors();
     auto n_choice = n_choice_;
     auto cj = choice_j_;
     auto cf = choice_f_;
@@ -101,7 +102,8 @@ class VdwNearest {
   // Pass 2: force(i) += own choices + reactions from neighbours that chose i.
   void gather(const S& s, const NeighborList<ExecSpace>& nl) const {
     auto f = s.force;
-    auto offsets = nl.offsets(), nb = nl.neighbors();
+    auto offsets = nl.offsets();
+    auto nb = nl.neighbors();
     auto n_choice = n_choice_;
     auto cj = choice_j_;
     auto cf = choice_f_;
