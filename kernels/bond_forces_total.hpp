@@ -23,6 +23,12 @@ class BondForcesTotal {
         moment_j_("cntdem::bond::moment_j", s.n_bonds),
         contact_("cntdem::bond::contact_point", s.n_bonds),
         energy_("cntdem::bond::energy", s.n_bonds) {
+    form_bonds(s);
+  }
+
+  // The reference state. (Not in the constructor: nvcc forbids an extended
+  // lambda in a function whose address cannot be taken.)
+  void form_bonds(const S& s) {
     auto x = s.x;
     auto q = s.q;
     auto ends = s.bond_ends;
