@@ -19,11 +19,10 @@ find_package(tomlplusplus REQUIRED)
 message(STATUS "Kokkos ${Kokkos_VERSION}, devices: ${Kokkos_DEVICES}")
 
 # CUDA build (scripts/build.sh --cuda): the compiler is Kokkos' nvcc_wrapper.
-# Sources that need no Kokkos (parameters, outputs, scene parsing, builders)
-# are compiled by the host compiler alone (--host-only): faster, and headers
-# such as toml++ are not written for nvcc's front end. nvcc_wrapper's host-only
-# path garbles quoted -D values, so these files must not use the CNTDEM_*_DIR /
-# CNTDEM_VERSION string macros.
+# The libraries that need no Kokkos (parameters, outputs, scene files) are
+# compiled by the host compiler alone (--host-only): faster, and headers such
+# as toml++ are not written for nvcc's front end. They carry none of the
+# quoted CNTDEM_* -D macros, which nvcc_wrapper's host-only path garbles.
 if("CUDA" IN_LIST Kokkos_DEVICES)
   set(CNTDEM_HAS_CUDA ON)
 else()
@@ -67,11 +66,17 @@ add_library(cntdem_io STATIC
 target_include_directories(cntdem_io PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(cntdem_io PUBLIC ${HDF5_C_LIBRARIES})
 
-# --- scene, builders, analysis, pipeline and the per-backend run loops -------
-add_library(cntdem_core STATIC
+# --- scene files (host only, no Kokkos) ---------------------------------------
+add_library(cntdem_scene STATIC
   src/scene/quantity.cpp
   src/scene/scene_parser.cpp
-  src/scene/builtin_scenes.cpp
+  src/scene/builtin_scenes.cpp)
+target_include_directories(cntdem_scene PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(cntdem_scene PUBLIC cntdem_params tomlplusplus::tomlplusplus)
+target_compile_options(cntdem_scene PRIVATE -Wall -Wextra)
+
+# --- builders, analysis, pipeline and the per-backend run loops --------------
+add_library(cntdem_core STATIC
   src/build/system_builder.cpp
   src/build/generators.cpp
   src/analysis/ring_analysis.cpp
@@ -94,11 +99,10 @@ cntdem_host_only(
   src/params/quadrature.cpp src/params/vdw_integrals.cpp src/params/chirality.cpp src/params/tube_params.cpp
   src/params/params_report.cpp src/params/fig3.cpp
   src/io/h5md_writer.cpp src/io/xdmf_writer.cpp src/io/lammps_dump.cpp src/io/thermo_log.cpp
-  src/scene/quantity.cpp src/scene/scene_parser.cpp src/scene/builtin_scenes.cpp src/build/system_builder.cpp
-  src/analysis/ring_analysis.cpp ${CMAKE_BINARY_DIR}/generated/git_hash.cpp)
+  src/scene/quantity.cpp src/scene/scene_parser.cpp src/scene/builtin_scenes.cpp)
 target_include_directories(cntdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/kernels
                            ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(cntdem_core PUBLIC cntdem_params cntdem_io Kokkos::kokkos Eigen3::Eigen
+target_link_libraries(cntdem_core PUBLIC cntdem_scene cntdem_params cntdem_io Kokkos::kokkos Eigen3::Eigen
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 add_dependencies(cntdem_core cntdem_git_hash)
 target_compile_definitions(cntdem_core PUBLIC

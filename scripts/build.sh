@@ -28,7 +28,7 @@ if [ "$cuda" = 1 ]; then
   sm=$(cat "$kokkos/.cuda_arch" 2>/dev/null || echo sm_90)
   wrapper="$kokkos/bin/nvcc_wrapper"
   [ -x "$wrapper" ] || { echo "build: $wrapper not found (a Kokkos_CUDA_ROOT without nvcc_wrapper needs CMAKE_CXX_COMPILER set by hand)" >&2; exit 1; }
-  configure=(-DCMAKE_CXX_COMPILER="$wrapper" -DCMAKE_CXX_FLAGS="-arch=$sm")
+  configure=(-DCMAKE_CXX_COMPILER="$wrapper" -DCMAKE_CXX_FLAGS="-arch=$sm" -DCMAKE_CXX_EXTENSIONS=OFF)
 else
   bash "$root/scripts/setup.sh"
   BUILD_DIR=${BUILD_DIR:-$root/build}

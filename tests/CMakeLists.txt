@@ -2,8 +2,6 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Host-only tests (no Kokkos runtime needed).
-# (In the CUDA build they are compiled by the host compiler alone.)
-cntdem_host_only(test_params.cpp test_io.cpp test_ring_analysis.cpp)
 foreach(name params io scene_errors ring_analysis generators)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest GTest::gtest_main)

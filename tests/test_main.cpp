@@ -19,9 +19,10 @@
 #include "run/runner.hpp"
 
 int main(int argc, char** argv) {
+  bool listing = false;  // (InitGoogleTest removes the gtest flags from argv)
+  for (int i = 1; i < argc; ++i) listing = listing || std::strncmp(argv[i], "--gtest_list_tests", 18) == 0;
   ::testing::InitGoogleTest(&argc, argv);
-  for (int i = 1; i < argc; ++i)
-    if (std::strncmp(argv[i], "--gtest_list_tests", 18) == 0) return RUN_ALL_TESTS();
+  if (listing) return RUN_ALL_TESTS();
   const auto backends = cntdem::available_backends();
   std::string why;
   if (std::find(backends.begin(), backends.end(), "cuda") != backends.end() && cntdem::cuda_device_count(&why) == 0) {
