@@ -63,6 +63,9 @@ def main():
         serial_rec = None
         omp1 = None
         for backend, threads in configs(avail, a.threads):
+            # the ring is a long protocol: on OpenMP only 1 thread and all threads
+            if name == "ring" and backend == "openmp" and threads not in (1, a.threads):
+                continue
             tag = f"{name}-{backend}{threads or ''}"
             print(f"[bench] {tag} ...", file=sys.stderr, flush=True)
             try:
@@ -99,7 +102,7 @@ def main():
     stem = os.path.join(a.out, "backends" + ("_quick" if a.quick else ""))
     json.dump({"machine": meta, "rows": rows}, open(stem + ".json", "w"), indent=2)
     write_markdown(stem + ".md", meta, rows, a)
-    plot(stem + ".png", rows)
+    bl.save_plot(plot, stem + ".png", rows)
     print(open(stem + ".md").read())
 
 
@@ -154,6 +157,9 @@ def plot(path, rows):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    if not any("error" not in r for r in rows):
+        print(f"[bench] no successful run: {path} not drawn", file=sys.stderr)
+        return
     ok = [r for r in rows if "error" not in r]
     scenes = list(dict.fromkeys(r["scene"] for r in ok))
     fig, axes = plt.subplots(1, len(scenes), figsize=(4.5 * len(scenes), 4), squeeze=False)

@@ -56,7 +56,7 @@ def gpu_name():
 
 # Overrides that turn off everything but the physics: a benchmark times the
 # step loop, not the file system.
-QUIET_OUTPUT = ["output.h5md=false", "output.dump=false", "output.plots=false"]
+QUIET_OUTPUT = ["output.h5md=false", "output.lammps_dump=false", "output.plots=false"]
 
 
 def run(bin_path, scene, out_dir, backend, threads=None, overrides=(), timeout=3600):
@@ -88,3 +88,14 @@ def kernel_shares(rec, top=6):
 
 def git_hash(rec):
     return rec.get("program", {}).get("git_hash", "?")
+
+
+def save_plot(plot, path, *args):
+    """Draws a benchmark's PNG; without matplotlib (a GPU machine may lack it)
+    says so and leaves the JSON for `perf/replot.py` to draw later."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        print(f"[bench] matplotlib missing: {path} not drawn (run perf/replot.py on the JSON)", file=sys.stderr)
+        return
+    plot(path, *args)

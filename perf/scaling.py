@@ -65,6 +65,15 @@ def main():
             if gpu and copy_bw:
                 row["bandwidth"] = bytes_model.bandwidth_table(rec, copy_bw)
             rows.append(row)
+            write_tables(a, backend, gpu, copy_bw, rows)
+    stem, meta = write_tables(a, backend, gpu, copy_bw, rows)
+    bl.save_plot(plot, stem + ".png", rows, backend, meta)
+    print(open(stem + ".md").read())
+
+
+def write_tables(a, backend, gpu, copy_bw, rows):
+    """JSON and Markdown of the rows so far (rewritten after every run, so a run cut
+    short by a time limit leaves its finished sizes)."""
     os.makedirs(a.out, exist_ok=True)
     stem = os.path.join(a.out, f"scaling_{backend}" + ("_quick" if a.quick else ""))
     meta = {"cpu": bl.cpu_name(), "gpu": bl.gpu_name() if gpu else None, "backend": backend,
@@ -85,14 +94,16 @@ def main():
                 extra = f" {r['bandwidth']['total'].get('fraction_of_copy', float('nan')):.0%} |"
             f.write(f"| {r['generator']} | {r['elements']} | {r['steps']} | {r['neighbors_per_element']:.1f} | "
                     f"{r['time_per_step_s']:.3e} | {r['element_steps_per_s']:.3e} | {sh} |{extra}\n")
-    plot(stem + ".png", rows, backend, meta)
-    print(open(stem + ".md").read())
+    return stem, meta
 
 
 def plot(path, rows, backend, meta):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    if not any("error" not in r for r in rows):
+        print(f"[bench] no successful run: {path} not drawn", file=sys.stderr)
+        return
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for g, color in zip(GENERATORS, ("C0", "C1", "C2")):
         rs = [r for r in rows if r.get("generator") == g and "error" not in r]
