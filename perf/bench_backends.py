@@ -7,7 +7,8 @@ parallel efficiency, per-kernel time shares, the parity of the energies
 against Serial after the same steps, and (CUDA) achieved bandwidth against the
 card's measured copy bandwidth.
 
-Usage: perf/bench_backends.sh [--quick] [--film N] [--steps K] [--no-ring] [--out DIR]"""
+Usage: perf/bench_backends.sh [--quick] [--film N] [--bundle N] [--steps K] [--no-ring]
+                              [--threads T | --thread-list 1,2,4] [--backends serial,openmp,cuda] [--out DIR]"""
 import argparse
 import json
 import os
@@ -18,12 +19,12 @@ import bench_lib as bl  # noqa: E402
 import bytes_model  # noqa: E402
 
 
-def configs(available, max_threads):
+def configs(available, thread_counts):
     cfg = []
     if "serial" in available:
         cfg.append(("serial", None))
     if "openmp" in available:
-        cfg += [("openmp", t) for t in range(1, max_threads + 1)]
+        cfg += [("openmp", t) for t in thread_counts]
     if "cuda" in available:
         cfg.append(("cuda", None))
     return cfg
@@ -36,7 +37,8 @@ def main():
     ap.add_argument("--steps", type=int, default=200, help="steps per film/bundle run")
     ap.add_argument("--no-ring", action="store_true", help="skip the full ring protocol")
     ap.add_argument("--quick", action="store_true", help="tiny sizes, for smoke tests")
-    ap.add_argument("--threads", type=int, default=os.cpu_count())
+    ap.add_argument("--threads", type=int, default=os.cpu_count(), help="most OpenMP threads (default: every core)")
+    ap.add_argument("--thread-list", default="", help="OpenMP thread counts, comma list (default: 1 to --threads, each)")
     ap.add_argument("--backends", default="", help="comma list to restrict (default: all compiled in)")
     ap.add_argument("--copy-bandwidth", type=float, default=0, help="GB/s; default: `cntdem bandwidth` on CUDA")
     ap.add_argument("--out", default=os.path.join(bl.ROOT, "perf", "results"))
@@ -44,6 +46,8 @@ def main():
     if a.quick:
         a.film, a.bundle, a.steps, a.no_ring = 2000, 1000, 20, True
 
+    thread_counts = [int(t) for t in a.thread_list.split(",")] if a.thread_list else list(range(1, a.threads + 1))
+    a.threads = max(thread_counts)
     binp = bl.binary()
     avail = bl.backends(binp)
     if a.backends:
@@ -62,7 +66,7 @@ def main():
     for name, path, ov in scenes:
         serial_rec = None
         omp1 = None
-        for backend, threads in configs(avail, a.threads):
+        for backend, threads in configs(avail, thread_counts):
             # the ring is a long protocol: on OpenMP only 1 thread and all threads
             if name == "ring" and backend == "openmp" and threads not in (1, a.threads):
                 continue
@@ -126,7 +130,7 @@ def write_markdown(path, meta, rows, a):
     with open(path, "w") as f:
         f.write("# Backend comparison\n\n")
         f.write(f"Machine: {meta['cpu']}, {meta['cores']} cores" + (f"; GPU {meta['gpu']}" if meta["gpu"] else "") + "\n")
-        f.write(f"Command: `perf/bench_backends.sh{' --quick' if a.quick else ''}`; git {rows[0].get('git_hash', '?') if rows else '?'}\n\n")
+        f.write(f"Command: `perf/bench_backends.sh {' '.join(sys.argv[1:])}`; git {rows[0].get('git_hash', '?') if rows else '?'}\n\n")
         f.write("| scene | N | backend | threads | wall (s) | element-steps/s | per core | speed-up vs serial | efficiency | parity ΔE/E vs serial | top kernels |\n")
         f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
         for r in rows:

@@ -81,7 +81,7 @@ def write_tables(a, backend, gpu, copy_bw, rows):
     json.dump({"machine": meta, "rows": rows}, open(stem + ".json", "w"), indent=2)
     with open(stem + ".md", "w") as f:
         f.write(f"# Scaling, {backend} backend\n\nMachine: {meta['cpu']}" + (f"; GPU {meta['gpu']}" if meta["gpu"] else "") +
-                f"\nCommand: `perf/scaling.sh --backend {backend}{' --quick' if a.quick else ''}`\n\n")
+                f"\nCommand: `perf/scaling.sh {' '.join(sys.argv[1:])}`\n\n")
         f.write("| generator | N | steps | neighbours/element | time/step (s) | element-steps/s | top kernels |" + (" fraction of copy bw |" if gpu else "") + "\n")
         f.write("|---|---|---|---|---|---|---|" + ("---|" if gpu else "") + "\n")
         for r in rows:
