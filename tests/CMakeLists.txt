@@ -57,3 +57,15 @@ if(CNTDEM_HAS_CUDA)
     PASS_REGULAR_EXPRESSION "element-steps/s: .* on cuda"
     SKIP_REGULAR_EXPRESSION "CUDA finds no usable GPU")
 endif()
+
+# The benchmarks of perf/ in their quick mode, so a change of keys or outputs
+# cannot silently break them (their numbers are not checked here: speed is
+# measured in perf/, not in tests). Each must write its table with no failed run.
+set(bench_args_bench_backends "--quick --backends serial,openmp")
+set(bench_args_scaling "--quick --backend openmp")
+foreach(bench bench_backends scaling)
+  add_test(NAME perf_${bench}_quick
+    COMMAND /bin/sh -c "CNTDEM_BIN='$<TARGET_FILE:cntdem>' bash '${CMAKE_SOURCE_DIR}/perf/${bench}.sh' ${bench_args_${bench}} --out '${CMAKE_BINARY_DIR}/perf-quick' 2>&1")
+  set_tests_properties(perf_${bench}_quick PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS perf
+    FAIL_REGULAR_EXPRESSION "failed|Traceback|error:")
+endforeach()
