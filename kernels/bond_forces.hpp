@@ -22,7 +22,7 @@ class BondForces {
         force_j_("cntdem::bond::force_j", s.n_bonds),
         moment_j_("cntdem::bond::moment_j", s.n_bonds),
         contact_("cntdem::bond::contact_point", s.n_bonds),
-        energy_("cntdem::bond::energy", s.n_bonds) {
+        stiffness_(s.bond_stiffness) {
     form_bonds(s);
   }
 
@@ -54,8 +54,7 @@ class BondForces {
     auto normal = normal_, shear = shear_, bend = bend_;
     auto fn = normal_force_, tw = twist_;
     auto fj = force_j_, mj = moment_j_, xc = contact_;
-    auto energy = energy_;
-    const PeriodicBox box = s.box;
+    const BoxImage box(s.box);
     Kokkos::parallel_for(
         "cntdem::bond::parallel_bond_incremental", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
         KOKKOS_LAMBDA(const int b) {
@@ -88,14 +87,34 @@ class BondForces {
           xc(b, 1) = 0.5 * (k.xi.y + k.xj.y);
           xc(b, 2) = 0.5 * (k.xi.z + k.xj.z);
           mj(b, 0) = mom.x; mj(b, 1) = mom.y; mj(b, 2) = mom.z;
-          energy(b) = ParallelBondIncremental::energy(m, st);
         });
   }
 
   // force/torque += bond contributions (kernels/bond_gather.hpp).
   void gather(const S& s) const { gather_bond_loads(s, force_j_, moment_j_, contact_); }
 
-  double energy() const { return sum_bond_scalar<ExecSpace>(energy_, "cntdem::bond::energy"); }
+  // Elastic energy of all bonds, from the bond memory the last compute() left (the same
+  // values, so the same bits as evaluating it there; only thermo steps need it, and it costs
+  // four divisions per bond).
+  double energy() const {
+    double e = 0;
+    auto shear = shear_, bend = bend_;
+    auto fn = normal_force_, tw = twist_;
+    auto stiff = stiffness_;
+    Kokkos::parallel_reduce(
+        "cntdem::bond::energy", Kokkos::RangePolicy<ExecSpace>(0, static_cast<int>(fn.extent(0))),
+        KOKKOS_LAMBDA(const int b, double& acc) {
+          BondMemory m;  // the energy does not depend on the normal
+          m.normal_force = fn(b);
+          m.shear_force = {shear(b, 0), shear(b, 1), shear(b, 2)};
+          m.twist_moment = tw(b);
+          m.bend_moment = {bend(b, 0), bend(b, 1), bend(b, 2)};
+          const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
+          acc += ParallelBondIncremental::energy(m, st);
+        },
+        e);
+    return e;
+  }
 
   // Per-bond loads of the last compute(): force on end j at the contact point,
   // moment on end j about it.
@@ -117,7 +136,7 @@ class BondForces {
   typename S::Vec normal_, shear_, bend_;
   typename S::Scalar normal_force_, twist_;
   typename S::Vec force_j_, moment_j_, contact_;
-  typename S::Scalar energy_;
+  Kokkos::View<double* [4], typename S::mem_space> stiffness_;  // the state's, per bond
 };
 
 }  // namespace cntdem

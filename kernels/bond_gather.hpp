@@ -19,7 +19,7 @@ void gather_bond_loads(const SystemState<ExecSpace>& s, const typename SystemSta
   auto x = s.x, f = s.force, t = s.torque;
   auto offsets = s.incidence_offsets, inc = s.incidence;
   auto fj = force_j, mj = moment_j, xc = contact;
-  const PeriodicBox box = s.box;
+  const BoxImage box(s.box);
   Kokkos::parallel_for(
       "cntdem::bond::gather", Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int e) {
         const Vec3<double> xe{x(e, 0), x(e, 1), x(e, 2)};

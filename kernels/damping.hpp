@@ -18,7 +18,10 @@ struct Damping {
   // inertia: mass (amu) or moment of inertia (amu A^2).
   KOKKOS_INLINE_FUNCTION double apply(double f, double v, double inertia) const {
     const double sgn = v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0);
-    return f - local_alpha * math::fabs(f) * sgn - viscous_rate * inertia * v / kAccel;
+    const double local = f - local_alpha * math::fabs(f) * sgn;
+    // the viscous term costs a division: skipped when off (subtracting 0 * m v / kAccel gives
+    // the same value for any finite velocity, up to the sign of a zero force)
+    return viscous_rate != 0 ? local - viscous_rate * inertia * v / kAccel : local;
   }
 };
 

@@ -32,6 +32,37 @@ struct NeighborParams {
   double cutoff = 0;       // interaction cutoff, A
   double skin = 0;         // Verlet skin, A
   int exclusion_index = 0; // same-tube pairs with |index_i - index_j| < this are excluded
+  bool pair_info = false;  // also build pair_info() (the nearest vdW rule asks for it)
+};
+
+// Per neighbour-list entry k (i -> j = neighbors(k)), built with the list when asked for:
+//   bit 0       the entry continues a chain run: neighbors(k) == neighbors(k-1) + 1, same tube
+//               (a static property of the sorted row, which the vdW pair rule's runs need);
+//   bits 1..30  the position of i in row j, counted from the start of row j (the reverse entry:
+//               rows are symmetric). Lets a rule mark "i chose j" in j's own row, so that j finds
+//               the neighbours that chose it in one pass over its row, without atomics.
+struct NeighborPairInfo {
+  KOKKOS_INLINE_FUNCTION static int no_reverse() { return (1 << 30) - 1; }  // i missing from row j
+  KOKKOS_INLINE_FUNCTION static int make(const int reverse_position, const bool continues_run) {
+    return (reverse_position << 1) | (continues_run ? 1 : 0);
+  }
+  KOKKOS_INLINE_FUNCTION static bool continues_run(const int info) { return info & 1; }
+  KOKKOS_INLINE_FUNCTION static int reverse_position(const int info) { return info >> 1; }
+};
+
+// Where no neighbour row can cross a periodic edge, so a pair loop may skip the minimum image.
+// Positions are folded into [lo, lo + L) at each build and move less than skin/2 before the
+// next one (the rebuild criterion). An element i at least D = (cutoff + skin) + 2 skin from
+// both edges of every periodic direction then has each listed j within cutoff + 2 skin
+// (< D), so x_j - x_i is shorter than L/2 and needs no image: the image would subtract L * 0,
+// so skipping it gives the same bits. Valid between a build and the next rebuild check.
+struct ImageFreeRegion {
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  int periodic[3] = {0, 0, 0};
+  KOKKOS_INLINE_FUNCTION bool contains(const double x, const double y, const double z) const {
+    return (!periodic[0] || (x >= lo[0] && x <= hi[0])) && (!periodic[1] || (y >= lo[1] && y <= hi[1])) &&
+           (!periodic[2] || (z >= lo[2] && z <= hi[2]));
+  }
 };
 
 // Throws std::invalid_argument unless every periodic edge of the box exceeds
@@ -65,7 +96,7 @@ class NeighborList {
   bool needs_rebuild(const S& s) const {
     if (builds_ == 0) return true;
     auto x = s.x, xb = x_build_;
-    const PeriodicBox box = s.box;
+    const BoxImage box(s.box);
     double max2 = 0;
     Kokkos::parallel_reduce(
         "cntdem::nlist::max_displacement", policy(0, s.n),
@@ -94,12 +125,27 @@ class NeighborList {
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
   long builds() const { return builds_; }
   long pairs() const { return total_; }
+  // The rows that need no minimum image (see ImageFreeRegion); empty where an edge is short.
+  ImageFreeRegion image_free_region(const S& s) const {
+    ImageFreeRegion r;
+    const double margin = p_.cutoff + 3.0 * p_.skin;
+    for (int c = 0; c < 3; ++c) {
+      r.periodic[c] = s.box.periodic[c];
+      r.lo[c] = s.box.lo[c] + margin;
+      r.hi[c] = s.box.lo[c] + s.box.length[c] - margin;  // below lo[c] when the edge is short: no row
+    }
+    return r;
+  }
+  // per entry: NeighborPairInfo (only with NeighborParams::pair_info; else empty)
+  const Kokkos::View<int*, mem>& pair_info() const { return pair_info_; }
+  bool has_pair_info() const { return p_.pair_info; }
   // cells along x, y, z of the last build
   int cells(int axis) const { return ncell_[axis]; }
   // bytes of device memory the list holds (cells, rows, build positions)
   std::size_t memory_bytes() const {
     return x_build_.span() * sizeof(double) + (cell_of_.span() + sorted_.span() + cell_start_.span() +
-                                               cell_fill_.span() + row_count_.span() + neighbors_.span()) * sizeof(int) +
+                                               cell_fill_.span() + row_count_.span() + neighbors_.span() +
+                                               pair_info_.span()) * sizeof(int) +
            offsets_.span() * sizeof(NeighborOffset);
   }
 
@@ -203,7 +249,7 @@ class NeighborList {
     Kokkos::View<int*, mem> tube, index, cell_of, start, sorted;
     int n0, n1, n2, excl;
     double rc2;
-    PeriodicBox box;
+    BoxImage box;
     KOKKOS_INLINE_FUNCTION void operator()(const int i, Visit& visit) const {
       const int c = cell_of(i);
       const int c0 = c / (n1 * n2), c1 = (c / n2) % n1, c2 = c % n2;
@@ -269,7 +315,7 @@ class NeighborList {
     const int n = s.n;
     RowWalker<Counter> wc{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
                           ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
-                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), s.box};
+                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), BoxImage(s.box)};
     auto row_count = row_count_;
     Kokkos::parallel_for(
         "cntdem::nlist::count_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
@@ -292,6 +338,7 @@ class NeighborList {
       // grow with headroom so small fluctuations do not reallocate
       const std::size_t want = static_cast<std::size_t>(1.2 * static_cast<double>(total)) + 16;
       neighbors_ = Kokkos::View<int*, mem>();  // free the old rows before allocating the new ones
+      pair_info_ = Kokkos::View<int*, mem>();
       try {
         neighbors_ = Kokkos::View<int*, mem>(Kokkos::view_alloc("cntdem::nlist::neighbors", Kokkos::WithoutInitializing), want);
       } catch (const std::exception& e) {
@@ -305,7 +352,7 @@ class NeighborList {
     auto nb = neighbors_;
     RowWalker<Writer> ww{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
                          ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
-                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), s.box};
+                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), BoxImage(s.box)};
     Kokkos::parallel_for(
         "cntdem::nlist::fill_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
           Writer w{nb.data() + offsets(i)};
@@ -314,6 +361,37 @@ class NeighborList {
           // and sorted rows make the result independent of thread scheduling
           sort_row(nb.data() + offsets(i), w.count);
         });
+    if (p_.pair_info) build_pair_info(s);
+  }
+
+  // NeighborPairInfo of every entry: run continuation from the sorted row, the reverse
+  // position by binary search in the (sorted) row of the neighbour.
+  void build_pair_info(const S& s) {
+    if (pair_info_.extent(0) != neighbors_.extent(0))
+      pair_info_ = Kokkos::View<int*, mem>(Kokkos::view_alloc("cntdem::nlist::pair_info", Kokkos::WithoutInitializing),
+                                           neighbors_.extent(0));
+    auto info = pair_info_, nb = neighbors_;
+    auto offsets = offsets_;
+    auto tube = s.tube;
+    Kokkos::parallel_for(
+        "cntdem::nlist::pair_info", policy(0, s.n), KOKKOS_LAMBDA(const int i) {
+          const NeighborOffset row = offsets(i), end = offsets(i + 1);
+          for (NeighborOffset k = row; k < end; ++k) {
+            const int j = nb(k);
+            const bool cont = k > row && j == nb(k - 1) + 1 && tube(j) == tube(j - 1);
+            NeighborOffset lo = offsets(j), hi = offsets(j + 1);  // first entry >= i in [lo, hi)
+            const NeighborOffset first = lo, last = hi;
+            while (lo < hi) {
+              const NeighborOffset mid = lo + (hi - lo) / 2;
+              if (nb(mid) < i)
+                lo = mid + 1;
+              else
+                hi = mid;
+            }
+            const int pos = lo < last && nb(lo) == i ? static_cast<int>(lo - first) : NeighborPairInfo::no_reverse();
+            info(k) = NeighborPairInfo::make(pos, cont);
+          }
+        });
   }
 
  private:
@@ -321,7 +399,7 @@ class NeighborList {
   typename S::Vec x_build_;
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;
   Kokkos::View<NeighborOffset*, mem> offsets_;
-  Kokkos::View<int*, mem> row_count_, neighbors_;
+  Kokkos::View<int*, mem> row_count_, neighbors_, pair_info_;
   int ncell_[3] = {1, 1, 1};
   long builds_ = 0;
   long total_ = 0;

@@ -85,3 +85,101 @@ TYPED_TEST(VdwNearestRule, ForcesAreMinusGradientAndBalance) {
   }
   EXPECT_GE(checked, 24);
 }
+
+namespace {
+
+// The nearest rule straight from its definition, on the host, with no neighbour list: for each
+// i, every other element in id order (chain exclusion as the list's), runs of consecutive
+// elements of one tube within the cutoff, the nearest of each run chosen with weight 1/2, the
+// reaction on the chosen element. Returns the forces and fills the choice count per element.
+std::vector<double> host_nearest_forces(const HostSystem& h, const PeriodicBox& box, const std::vector<double>& x,
+                                        const VdwEq1& law, int exclusion, std::vector<int>& count, double& energy) {
+  const int n = h.n;
+  std::vector<double> f(3 * n, 0.0);
+  count.assign(n, 0);
+  energy = 0;
+  for (int i = 0; i < n; ++i) {
+    int best = -1, prev = -2;
+    double best_r2 = 0, bd[3] = {0, 0, 0};
+    auto close = [&]() {
+      if (best < 0) return;
+      double V, g;
+      law.pair(best_r2, V, g);
+      for (int c = 0; c < 3; ++c) {
+        f[3 * i + c] += -0.5 * g * bd[c];
+        f[3 * best + c] -= -0.5 * g * bd[c];
+      }
+      energy += 0.5 * V;
+      ++count[i];
+      best = -1;
+    };
+    for (int j = 0; j < n; ++j) {
+      if (j == i || (h.tube[j] == h.tube[i] && std::abs(h.index[j] - h.index[i]) < exclusion)) continue;
+      double d[3] = {x[3 * j] - x[3 * i], x[3 * j + 1] - x[3 * i + 1], x[3 * j + 2] - x[3 * i + 2]};
+      box.minimum_image(d[0], d[1], d[2]);
+      const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      if (r2 >= law.cutoff2) {
+        close();
+        prev = -2;
+        continue;
+      }
+      if (j != prev + 1 || h.tube[j] != h.tube[prev]) close();
+      if (best < 0 || r2 < best_r2) {
+        best = j;
+        best_r2 = r2;
+        for (int c = 0; c < 3; ++c) bd[c] = d[c];
+      }
+      prev = j;
+    }
+    close();
+  }
+  return f;
+}
+
+std::string generated_vdw_scene(const std::string& type, int elements, int tube_elements) {
+  return "[scene]\nname = \"gen\"\neffects = [\"vdw\"]\n"
+         "[generator]\ntype = \"" + type + "\"\nelements = " + std::to_string(elements) +
+         "\nseed = 3\npreset = \"paper-mwcnt\"\ntube_elements = " + std::to_string(tube_elements) +
+         "\n[vdw]\nskin = \"10 A\"\n[[stage]]\nsteps = 1\n";
+}
+
+// The kernels (neighbour list with reverse entries, marks, growing choice table, rows that skip
+// the minimum image) against the definition: same choices, forces to round-off.
+template <class E>
+void expect_matches_host_definition(const std::string& text, int min_choices_seen) {
+  const Scene sc = parse_scene(text, "test");
+  const HostSystem h = build_system(sc);
+  Simulation<E> sim(sc, h);
+  sim.compute_forces();
+  const HostState s = sim.download();  // positions folded into the box by the list build
+  const TubeParams& p = h.types.at(0);
+  const VdwEq1 law = make_vdw_law(p, sc.vdw.core_switch_D);
+  std::vector<int> count;
+  double energy = 0;
+  const std::vector<double> f =
+      host_nearest_forces(h, sim.state().box, s.x, law, vdw_neighbor_params(sc, p).exclusion_index, count, energy);
+  double fmax = 0;
+  for (double v : f) fmax = std::max(fmax, std::fabs(v));
+  ASSERT_GT(fmax, 1e-3);
+  int most = 0, mismatched = 0;
+  for (int i = 0; i < h.n; ++i) {
+    most = std::max(most, count[i]);
+    if (count[i] != s.vdw_choice_count[i]) ++mismatched;
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(s.force[3 * i + c], f[3 * i + c], 1e-12 * fmax) << "element " << i;
+  }
+  EXPECT_EQ(mismatched, 0);
+  EXPECT_GE(most, min_choices_seen);  // the scene exercises what it is meant to
+  EXPECT_NEAR(sim.thermo().vdw_energy, energy, 1e-12 * std::fabs(energy));
+}
+
+}  // namespace
+
+// A periodic film: rows across the x and y edges need the minimum image, interior rows skip it.
+TYPED_TEST(VdwNearestRule, PeriodicFilmMatchesTheDefinition) {
+  expect_matches_host_definition<TypeParam>(generated_vdw_scene("film", 3000, 50), 4);
+}
+
+// A dense hexagonal bundle: up to 18 choices per element, beyond the first table's 8 slots.
+TYPED_TEST(VdwNearestRule, DenseBundleMatchesTheDefinition) {
+  expect_matches_host_definition<TypeParam>(generated_vdw_scene("bundle", 1000, 25), 9);
+}

@@ -89,6 +89,7 @@ std::unique_ptr<VdwPairs<ExecSpace>> make_vdw_rule(const SystemState<ExecSpace>&
     np.cutoff = VdwMulti<ExecSpace, Law>::list_cutoff(np.cutoff, spacing);
     return std::make_unique<VdwMultiPairs<ExecSpace, Law>>(s, law, np.exclusion_index, np.cutoff);
   }
+  VdwNearest<ExecSpace, Law>::require(np);  // run and reverse-entry info with the list
   return std::make_unique<VdwNearestPairs<ExecSpace, Law>>(s, law);
 }
 
