@@ -2,9 +2,15 @@
 // Coarse-grained van der Waals contact law between two tube segments, the
 // paper's Eq. (1): V(D) = 4 eps' [A / D^9.5 - B / D^3.5], D = L/r - 2.
 // Eq. (1) is singular at D = 0 and undefined for D <= 0 (interpenetrating
-// tubes), so below D_switch the energy continues as its second-order Taylor
-// expansion about D_switch: C2-smooth, finite at any distance, strongly
-// repulsive. Pairs act for L < cutoff (hard cut, as in the paper).
+// tubes), so below D_switch the energy continues as its first-order Taylor
+// expansion about D_switch: the force stays at its D_switch value (67 eV/A per
+// pair for the paper tube at D_switch = 0.25), energy and force are continuous
+// (C1), and an overlap of any depth stores a bounded energy, at most
+// V_sw + |dV_sw| (2 + D_switch) per pair (1.6 keV here). The second-order
+// expansion used before let the force grow with depth: two tubes created
+// crossing 5 A apart then held 186 keV and blew up within 60 steps, damped or
+// not (stability case 6, tests/test_interpenetration.cpp). Pairs act for
+// L < cutoff (hard cut, as in the paper).
 #include "kokkos_compat.hpp"
 
 namespace cntdem {
@@ -15,7 +21,7 @@ struct VdwEq1 {
   double r = 0;         // tube radius, A
   double cutoff2 = 0;   // A^2
   double D_switch = 0;
-  double V_sw = 0, dV_sw = 0, d2V_sw = 0;  // Eq. (1) and its derivatives at D_switch
+  double V_sw = 0, dV_sw = 0, d2V_sw = 0;  // Eq. (1) and its derivatives at D_switch (d2V_sw: for reference)
 
   // Eq. (1) and dV/dD for D > 0.
   KOKKOS_INLINE_FUNCTION void eq1(double D, double& V, double& dV) const {
@@ -31,14 +37,14 @@ struct VdwEq1 {
     return four_eps * (99.75 * A * d95 - 15.75 * B * d35) / (D * D);
   }
 
-  // Energy V(D) and dV/dD including the core continuation.
+  // Energy V(D) and dV/dD including the core continuation (constant force).
   KOKKOS_INLINE_FUNCTION void energy(double D, double& V, double& dV) const {
     if (D >= D_switch) {
       eq1(D, V, dV);
     } else {
       const double h = D - D_switch;
-      V = V_sw + dV_sw * h + 0.5 * d2V_sw * h * h;
-      dV = dV_sw + d2V_sw * h;
+      V = V_sw + dV_sw * h;
+      dV = dV_sw;
     }
   }
 

@@ -5,8 +5,9 @@
 // with rho_rep, rho_att the smooth factors Eq. (2)/Eq. (1) of each part, as C2 cubic splines on
 // a uniform D grid. Same cost class as Eq. (1): its power laws plus two cubic polynomials.
 // dV/dD is the derivative of this interpolant, so force = -grad of the energy actually used.
-// Below D_switch the energy continues as the second-order Taylor expansion of the tabulated
-// law about D_switch, exactly as VdwEq1 does (finite repulsion for D <= 0, never NaN).
+// Below D_switch the energy continues as the first-order Taylor expansion of the tabulated
+// law about D_switch, exactly as VdwEq1 does: a constant, finite repulsion for D <= 0 and a
+// bounded energy for any overlap (never NaN; see vdw_law.hpp for why not second order).
 #include "kokkos_compat.hpp"
 
 namespace cntdem {
@@ -20,15 +21,15 @@ struct VdwEq2Tabulated {
   double D_switch = 0;  // = the table's lower end
   double inv_h = 0;     // 1 / grid spacing in D
   int intervals = 0;
-  double V_sw = 0, dV_sw = 0, d2V_sw = 0;
+  double V_sw = 0, dV_sw = 0, d2V_sw = 0;  // at D_switch (d2V_sw: for reference)
   // per interval: rho_rep cubic (a, b, c, d), then rho_att cubic, in s in [0, 1]
   Kokkos::View<const double* [8], MemSpace> coef;
 
   KOKKOS_INLINE_FUNCTION void energy(double D, double& V, double& dV) const {
     if (D < D_switch) {
       const double h = D - D_switch;
-      V = V_sw + dV_sw * h + 0.5 * d2V_sw * h * h;
-      dV = dV_sw + d2V_sw * h;
+      V = V_sw + dV_sw * h;
+      dV = dV_sw;
       return;
     }
     const double u = (D - D_switch) * inv_h;

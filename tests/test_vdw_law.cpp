@@ -58,14 +58,23 @@ TEST(VdwLaw, ContinuationIsSmoothAtSwitch) {
 
 TEST(VdwLaw, FiniteRepulsionWhenTubesInterpenetrate) {
   const VdwEq1 law = paper_law();
-  double prev_force = 0;
-  for (double L : {15.0, 10.0, 5.0, 1.0, 1e-3}) {  // D from -0.5 to ~-2
+  const double Ls = law.r * (2 + law.D_switch);
+  double Vs, gs;
+  law.pair(Ls * Ls, Vs, gs);
+  const double f_switch = gs * Ls;  // the largest repulsion the law gives
+  EXPECT_GT(f_switch, 10.0);        // eV/A: strongly repulsive
+  double prev_energy = Vs;
+  for (double L : {22.0, 15.0, 10.0, 5.0, 1.0, 1e-3}) {  // D from -0.05 to ~-2
     double V, g;
     law.pair(L * L, V, g);
     ASSERT_TRUE(std::isfinite(V) && std::isfinite(g)) << L;
-    EXPECT_GT(g * L, prev_force);  // repulsive and growing as the centres approach
-    prev_force = g * L;
+    // repulsive, bounded by the force at the switch (constant-force core)
+    EXPECT_NEAR(g * L, f_switch, 1e-9 * f_switch) << "L = " << L;
+    EXPECT_GT(V, prev_energy);  // energy keeps rising as the centres approach
+    prev_energy = V;
   }
+  // the energy of any overlap is bounded: V_sw + |dV_sw| (2 + D_switch)
+  EXPECT_LT(prev_energy, law.V_sw + std::fabs(law.dV_sw) * (2 + law.D_switch) + 1e-9);
   double V, g;
   law.pair(0.0, V, g);  // coincident centres: finite energy, no direction, no force
   EXPECT_TRUE(std::isfinite(V));

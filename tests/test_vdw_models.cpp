@@ -118,13 +118,16 @@ TEST(VdwEq2Table, CoreContinuationIsSmoothFiniteAndRepulsive) {
   law.energy(0.25 + 1e-12, Vb, dVb);
   EXPECT_NEAR(Va, Vb, 2.5e-12 * std::fabs(dVb) + 1e-14 * std::fabs(Vb));
   EXPECT_NEAR(dVa, dVb, 1e-8 * std::fabs(dVb));
-  double prev = 0;
+  const double f_switch = -dVb / p.tube_radius;  // the largest repulsion: constant below the switch
+  EXPECT_GT(f_switch, 10.0);
+  double prev = Vb;
   for (double L : {20.0, 15.0, 10.0, 5.0, 1.0, 1e-3}) {  // D from -0.03 to -2
     double V, g;
     law.pair(L * L, V, g);
     ASSERT_TRUE(std::isfinite(V) && std::isfinite(g)) << L;
-    EXPECT_GT(g * L, prev) << L;  // repulsive, growing as the centres approach
-    prev = g * L;
+    EXPECT_NEAR(g * L, f_switch, 1e-8 * f_switch) << L;  // repulsive, bounded
+    EXPECT_GT(V, prev) << L;                             // the energy rises as the centres approach
+    prev = V;
   }
   double V, g;
   law.pair(0.0, V, g);
