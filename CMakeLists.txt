@@ -62,7 +62,8 @@ add_library(cntdem_io STATIC
   src/io/h5md_writer.cpp
   src/io/xdmf_writer.cpp
   src/io/lammps_dump.cpp
-  src/io/thermo_log.cpp)
+  src/io/thermo_log.cpp
+  src/io/checkpoint_file.cpp)
 target_include_directories(cntdem_io PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(cntdem_io PUBLIC ${HDF5_C_LIBRARIES})
 

@@ -117,6 +117,21 @@ class FireController {
   double alpha() const { return alpha_; }
   long restarts() const { return restarts_; }
 
+  // What changes from step to step (a checkpoint keeps it; the limits come
+  // from the stage's parameters again).
+  struct State {
+    double dt = 0, alpha = 0;
+    int n_pos = 0;
+    long restarts = 0;
+  };
+  State state() const { return {dt_, alpha_, n_pos_, restarts_}; }
+  void set_state(const State& s) {
+    dt_ = s.dt;
+    alpha_ = s.alpha;
+    n_pos_ = s.n_pos;
+    restarts_ = s.restarts;
+  }
+
  private:
   FireParams p_;
   double dt_ = 0, dt_max_ = 0, dt_min_ = 0, alpha_ = 0;

@@ -121,6 +121,11 @@ class NeighborList {
     ++builds_;
   }
 
+  // Positions at the last build: the rebuild criterion measures from them, so
+  // a restart rebuilds the list here to continue exactly (checkpointed state).
+  const typename S::Vec& build_positions() const { return x_build_; }
+  void set_build_count(long n) { builds_ = n; }
+
   const Kokkos::View<NeighborOffset*, mem>& offsets() const { return offsets_; }
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
   long builds() const { return builds_; }
@@ -173,6 +178,10 @@ class NeighborList {
           Kokkos::MinMax<double>(mm));
       lo[d] = mm.min_val;
       extent[d] = mm.max_val - mm.min_val;
+      // NaN, inf or a runaway element would overflow the cell count below
+      if (!(extent[d] <= 1e9 * (p_.cutoff + p_.skin)))
+        throw std::runtime_error("neighbour list: the elements span " + std::to_string(extent[d]) + " A along axis " +
+                                 std::to_string(d) + " (non-finite or runaway positions); the cell list cannot cover that");
     }
     // Cells of edge >= cutoff + skin, so the 27 surrounding cells hold every
     // candidate; coarser when the box is sparse, to bound memory by ~N cells.
@@ -180,7 +189,7 @@ class NeighborList {
     double h = p_.cutoff + p_.skin;
     const double cap = 4.0 * n + 64.0;
     for (;;) {
-      double total = 1;
+      double total = 1;  // in double: the product of three counts can overflow a long
       for (int d = 0; d < 3; ++d) {
         const double cells = box.periodic[d] ? std::floor(extent[d] / h) : std::floor(extent[d] / h) + 1;
         ncell_[d] = cells < 1 ? 1 : static_cast<int>(cells);

@@ -66,18 +66,18 @@ Observables measure(const SystemState<ExecSpace>& s) {
   return o;
 }
 
-// Smallest id of an element whose position, velocity or force is not finite,
-// or -1 when all are.
+// Smallest id of an element whose position, velocity, orientation, angular
+// velocity, force or torque is not finite, or -1 when all are.
 template <class ExecSpace>
 int first_non_finite(const SystemState<ExecSpace>& s) {
-  auto x = s.x, v = s.v, f = s.force, w = s.omega;
+  auto x = s.x, v = s.v, f = s.force, w = s.omega, t = s.torque;
   auto q = s.q;  // a different View type: one auto declaration deduces one type
   int bad = s.n;
   Kokkos::parallel_reduce(
       "cntdem::observe::nan_trap", Kokkos::RangePolicy<ExecSpace>(0, s.n),
       KOKKOS_LAMBDA(const int i, int& m) {
         double acc = q(i, 0) + q(i, 1) + q(i, 2) + q(i, 3);
-        for (int c = 0; c < 3; ++c) acc += x(i, c) + v(i, c) + f(i, c) + w(i, c);
+        for (int c = 0; c < 3; ++c) acc += x(i, c) + v(i, c) + f(i, c) + w(i, c) + t(i, c);
         // acc - acc is 0 for finite values and NaN for NaN or inf
         if (!(acc - acc == 0.0) && i < m) m = i;
       },

@@ -62,7 +62,7 @@ QUIET_OUTPUT = ["output.h5md=false", "output.lammps_dump=false", "output.plots=f
 def run(bin_path, scene, out_dir, backend, threads=None, overrides=(), timeout=3600):
     """Runs one scene; returns its run record (dict) plus 'process_wall_s'."""
     os.makedirs(out_dir, exist_ok=True)
-    cmd = [bin_path, "run"] + ([scene] if scene else []) + ["--backend", backend, "--out", out_dir, "--quiet", "--no-plots"]
+    cmd = [bin_path, "run"] + ([scene] if scene else []) + ["--backend", backend, "--out", out_dir, "--quiet", "--no-plots", "--overwrite"]
     if threads:
         cmd += ["--threads", str(threads)]
     for o in overrides:

@@ -13,7 +13,7 @@ export OMP_PROC_BIND=spread OMP_PLACES=threads
 runs=()
 for t in $(seq 1 "$max"); do
   dir=$root/out/perf-ring-${t}t
-  "$bin" run --threads "$t" --out "$dir" --quiet --no-plots
+  "$bin" run --threads "$t" --out "$dir" --quiet --no-plots --overwrite
   runs+=("$dir/run.json")
 done
 /usr/bin/python3 - "$out" "${runs[@]}" <<'PY'

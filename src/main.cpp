@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "build/host_system.hpp"
+#include "io/checkpoint_file.hpp"
 #include "params/fig3.hpp"
 #include "params/params_report.hpp"
 #include "params/tube_params.hpp"
@@ -53,7 +54,14 @@ const char* kRunUsage =
     "options:\n"
     "  --backend B    serial | openmp | cuda (default: the best CPU backend)\n"
     "  --threads N    host threads for the openmp backend (default: all cores)\n"
-    "  --out DIR      output folder (default: out/<scene name>)\n"
+    "  --out DIR      output folder (default: out/<scene name>); a previous run's\n"
+    "                 files there are moved into DIR/previous.N first\n"
+    "  --overwrite    delete a previous run's files in DIR instead of keeping them\n"
+    "  --restart CKPT continue from a checkpoint (DIR/checkpoint.h5 of a run); without\n"
+    "                 SCENE the scene stored in the checkpoint is used, with SCENE it\n"
+    "                 must be the same scene\n"
+    "  --checkpoint-every N  steps between checkpoints (default: [output]\n"
+    "                 checkpoint_every, or about 10 over the run)\n"
     "  --quiet        no progress lines\n"
     "  --no-plots     skip the PNG pictures (tools/plot_run.py)\n"
     "  --set K=V      override a scene value before validation (repeatable), e.g.\n"
@@ -63,7 +71,8 @@ const char* kRunUsage =
     "\n"
     "outputs in DIR: trajectory.h5 (H5MD 1.1), trajectory.xdmf (ParaView),\n"
     "trajectory.dump (LAMMPS dump for OVITO), thermo.log, run.json (run record),\n"
-    "scene.toml (the scene as run), energy_history.png, configuration.png\n";
+    "scene.toml (the scene as run), checkpoint.h5 (the last checkpoint; on a\n"
+    "failure, the last good state), energy_history.png, configuration.png\n";
 
 const char* kParamsUsage =
     "usage: cntdem params [--preset NAME | --walls \"n,m n,m ...\"] [--cells N]\n"
@@ -142,7 +151,15 @@ int cmd_run(const std::vector<std::string>& args) {
       if (*end || t < 1 || t > 4096) usage_error("--threads must be an integer in [1, 4096], got '" + v + "'", kRunUsage);
       threads = static_cast<int>(t);
     } else if (a == "--out") out = value();
-    else if (a == "--quiet") opts.quiet = true;
+    else if (a == "--restart") opts.restart = value();
+    else if (a == "--overwrite") opts.overwrite = true;
+    else if (a == "--checkpoint-every") {
+      const std::string v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end || n < 1) usage_error("--checkpoint-every must be a positive integer, got '" + v + "'", kRunUsage);
+      opts.checkpoint_every = n;
+    } else if (a == "--quiet") opts.quiet = true;
     else if (a == "--no-plots") opts.plots = false;
     else if (a == "--set") overrides.push_back(value());
     else if (!a.empty() && a[0] == '-') usage_error("unknown option " + a, kRunUsage);
@@ -151,7 +168,11 @@ int cmd_run(const std::vector<std::string>& args) {
   }
   try {
     resolve_backend(opts.backend);
-    const Scene scene = scene_path.empty() ? builtin_ring_scene(overrides) : load_scene_file(scene_path, overrides);
+    // a restart without a scene continues the scene stored in the checkpoint
+    const Scene scene = !scene_path.empty() ? load_scene_file(scene_path, overrides)
+                        : !opts.restart.empty()
+                            ? parse_scene(io::read_checkpoint(opts.restart).scene_text, opts.restart + " (its stored scene)", overrides)
+                            : builtin_ring_scene(overrides);
     opts.out_dir = out.empty() ? "out/" + scene.name : out;
     initialize_kokkos(threads);
     int rc = 0;

@@ -15,7 +15,8 @@ endforeach()
 # `make kokkos_tests` builds them all (the CUDA build's CI set).
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
-        reference actions vibration bond_total integrators stability backend_parity)
+        reference actions vibration bond_total integrators stability backend_parity
+        interpenetration checkpoint nan_trap fuzz_scene output_folder)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -39,6 +40,13 @@ set_tests_properties(cli_generate_with_set_override PROPERTIES
   PASS_REGULAR_EXPRESSION "elements: 1200.*box: \\[0, 143.5.*p.*generator: bundle, requested 1200, seed 3")
 add_test(NAME cli_rejects_bad_set COMMAND cntdem generate ${CMAKE_SOURCE_DIR}/configs/film.toml --set generator.elemnts=5)
 set_tests_properties(cli_rejects_bad_set PROPERTIES WILL_FAIL TRUE)
+
+# A restart from a checkpoint that is not there: a clear message, non-zero exit.
+add_test(NAME cli_restart_refuses_missing_checkpoint
+  COMMAND /bin/sh -c "out=$('$<TARGET_FILE:cntdem>' run --restart '${CMAKE_BINARY_DIR}/no_such_checkpoint.h5' --quiet --no-plots --out '${CMAKE_BINARY_DIR}/cli_restart' 2>&1); rc=$?; echo \"$out\"; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'no_such_checkpoint.h5: does not exist'")
+# Checkpoint, restart without the scene, and refused bad checkpoints through the CLI.
+add_test(NAME cli_restart COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_restart.sh $<TARGET_FILE:cntdem>)
+set_tests_properties(cli_restart PROPERTIES PASS_REGULAR_EXPRESSION "cli restart: ok")
 
 # The accuracy study (perf/accuracy) in its quick mode, end to end: every
 # observable, a few knob settings, the tables and pictures, then a check that

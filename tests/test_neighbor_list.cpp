@@ -6,6 +6,7 @@
 // axis -- with fewer than 3 a cell must not be visited twice.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <set>
 #include <type_traits>
@@ -84,6 +85,8 @@ std::array<int, 3> check_against_brute_force(int n, Placement where, int per_tub
   }
   EXPECT_EQ(nl.pairs(), expected_total);
   EXPECT_GT(expected_total, 0) << "the configuration should have pairs";
+  std::printf("[ %s ] %d elements, %d x %d x %d cells: %ld pairs (%.0f per element), equal to brute force\n", E::name(), n,
+              nl.cells(0), nl.cells(1), nl.cells(2), expected_total, static_cast<double>(expected_total) / n);
   return {nl.cells(0), nl.cells(1), nl.cells(2)};
 }
 

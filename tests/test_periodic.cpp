@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "backend_harness.hpp"
@@ -77,11 +78,14 @@ TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
   ASSERT_EQ(a.dt(), b.dt());
   // step 0: bonds are stress-free, the force is the vdW pair's; later steps
   // add the bond forces and moments of the incremental law
+  double worst_f = 0, worst_t = 0;  // largest relative differences, for the README's case 8
   for (int step = 0; step < 6; ++step) {
     a.compute_forces();
     b.compute_forces();
     const HostState sa = a.download(), sb = b.download();
     const double fmax = max_abs(sa.force), tmax = max_abs(sa.torque);
+    worst_f = std::max(worst_f, max_diff(sa.force, sb.force) / fmax);
+    if (tmax > 0) worst_t = std::max(worst_t, max_diff(sa.torque, sb.torque) / tmax);
     ASSERT_GT(fmax, 1e-3) << "step " << step;
     if (step > 0) ASSERT_GT(tmax, 1e-3) << "step " << step;
     // coordinates differ by the fold (kL), so positions agree to ulp(kL) =
@@ -94,6 +98,8 @@ TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
     a.advance();
     b.advance();
   }
+  std::printf("[ %s ] across the boundary vs unwrapped, 6 steps: force %.2e, torque %.2e of the largest\n", TypeParam::name(),
+              worst_f, worst_t);
 }
 
 TYPED_TEST(Periodic, RunWithFoldingAtRebuildsTracksTheUnwrappedRun) {

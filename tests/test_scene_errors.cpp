@@ -86,6 +86,8 @@ TEST(SceneErrors, MissingPiecesAndDuplicates) {
   expect_error(kGood + "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = 5\n", {"duplicate tube name"});
   expect_error(kGood + "[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[3, 12]\n", {"'group[0].elements'", "< 10"});
   expect_error(kGood + "[[group]]\nname=\"g\"\ntube=\"nope\"\nelements=[0, 1]\n", {"'group[0].tube'", "nope"});
+  expect_error(kGood + "[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[0, 1]\n[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[2, 3]\n",
+               {"'group[1].name'", "duplicate group name"});
 }
 
 TEST(SceneErrors, SyntaxErrorNamesTheLine) {
@@ -93,9 +95,8 @@ TEST(SceneErrors, SyntaxErrorNamesTheLine) {
 }
 
 TEST(SceneErrors, UnknownPresetIsReported) {
-  const Scene s = parse_scene(
-      "[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"nope\"\nelements=10\n[[stage]]\nsteps=1\n", "p.toml");
-  EXPECT_THROW(build_system(s), std::invalid_argument);
+  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"nope\"\nelements=10\n[[stage]]\nsteps=1\n",
+               {"'tube[0].preset'", "unknown tube preset 'nope'", "paper-mwcnt"});
 }
 
 TEST(SceneErrors, TimeStepAboveCriticalIsRefusedUnlessAllowed) {
@@ -213,3 +214,115 @@ TEST(SceneOverrides, BadOverridesAreRefused) {
   expect("tube[0].elemnts=4", {"'tube[0].elemnts'", "unknown key"});  // validation names the key
   expect("tube[0].elements=\"ten\"", {"'tube[0].elements'", "integer"});
 }
+
+// ---- more bad input (stability issue: "bad input") -------------------------
+
+namespace {
+const std::string kHead = "[scene]\nname = \"ok\"\neffects = [\"bonds\"]\n";
+std::string tube(const std::string& body) { return "[[tube]]\n" + body + "\n"; }
+const std::string kStage = "[[stage]]\nsteps = 10\n";
+}  // namespace
+
+TEST(SceneErrors, EmptyTubes) {
+  for (const char* n : {"0", "1", "-1"})
+    expect_error(kHead + tube(std::string("preset = \"paper-mwcnt\"\nelements = ") + n) + kStage,
+                 {"'tube[0].elements'", "[2, 100000000]"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"") + kStage, {"'tube[0].elements'", "required"});
+}
+
+TEST(SceneErrors, NonPhysicalTubeParameters) {
+  // a chirality far out of range is checked before it is narrowed to int
+  expect_error(kHead + tube("walls = [[4294967301, 0]]\nelements = 5") + kStage, {"'tube[0].walls'", "1 <= n <= 200"});
+  expect_error(kHead + tube("walls = [[5, 6]]\nelements = 5") + kStage, {"'tube[0].walls'", "0 <= m <= n"});
+  expect_error(kHead + tube("walls = [[5, 5], [10, 0]]\nelements = 5") + kStage, {"'tube[0].walls'", "commensurate"});
+  expect_error(kHead + tube("walls = [[5, 5], [5, 5]]\nelements = 5") + kStage, {"'tube[0].walls'", "same radius"});
+  expect_error(kHead + tube("walls = [[5, 5]]\ncells_per_element = 0\nelements = 5") + kStage,
+               {"'tube[0].cells_per_element'", "[1, 64]"});
+  expect_error(kHead + tube("walls = []\nelements = 5") + kStage, {"'tube[0].walls'"});
+}
+
+TEST(SceneErrors, NonFiniteAndHugeValues) {
+  expect_error(kGood + "[time]\nsafety = nan\n", {"'time.safety'", "nan"});
+  expect_error(kGood + "[time]\nsafety = inf\n", {"'time.safety'"});
+  expect_error(kGood + "[time]\ndt = \"nan fs\"\n", {"'time.dt'"});
+  expect_error(kGood + "[time]\ndt = \"1e999 fs\"\n", {"'time.dt'"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5\ndirection = [nan, 0.0, 0.0]") + kStage,
+               {"'tube[0].direction'", "finite"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5\ndirection = [0.0, 0.0, 0.0]") + kStage,
+               {"'tube[0].direction'", "nonzero"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5\ncenter = [\"1e12 A\", \"0 A\", \"0 A\"]") + kStage,
+               {"'tube[0].center'", "mm"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[group]]\nname=\"g\"\ntube=\"tube0\"\nelements=[0,0]\n" +
+                   "[[stage]]\nsteps = 10\n[[stage.action]]\ntype = \"force\"\ngroup = \"g\"\n"
+                   "value = [\"1e9 eV/A\", \"0 eV/A\", \"0 eV/A\"]\n",
+               {"'stage[0].action[0].value'", "within"});
+  expect_error(kGood + "[output]\nframe_every = 99999999999999999999\n", {"line"});  // beyond int64: a TOML error
+}
+
+TEST(SceneErrors, NegativeOrZeroStepsAndIntervals) {
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[stage]]\nsteps = 0\n", {"'stage[0].steps'"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[stage]]\nsteps = -5\n", {"'stage[0].steps'"});
+  expect_error(kGood + "[output]\nframe_every = -1\n", {"'output.frame_every'"});
+  expect_error(kGood + "[output]\ncheckpoint_every = -3\n", {"'output.checkpoint_every'"});
+  expect_error(kGood + "[output]\ncheckpoint = false\ncheckpoint_every = 10\n", {"'output.checkpoint_every'", "checkpoint = false"});
+}
+
+TEST(SceneErrors, SceneNameMustNameAFolder) {
+  for (const char* bad : {"../escape", "a/b", ".hidden", "", "with space"})
+    expect_error(std::string("[scene]\nname = \"") + bad + "\"\neffects = [\"bonds\"]\n" +
+                     tube("preset = \"paper-mwcnt\"\nelements = 5") + kStage,
+                 {"'scene.name'", "output folder"});
+}
+
+TEST(SceneErrors, TubesOnTopOfEachOther) {
+  const std::string a = tube("name = \"a\"\npreset = \"paper-mwcnt\"\nelements = 10");
+  expect_error(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 4") + kStage,
+               {"'tube[1].center'", "tube \"b\" lies on the axis of tube \"a\""});
+  // along the same axis but overlapping in length, and anti-parallel
+  expect_error(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ncenter = [\"30 A\", \"0 A\", \"0 A\"]\n"
+                                "direction = [-1.0, 0.0, 0.0]") + kStage,
+               {"'tube[1].center'"});
+  // crossing tubes and tubes end to end are allowed
+  EXPECT_NO_THROW(parse_scene(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ndirection = [0.0, 1.0, 0.0]") +
+                                  kStage, "ok.toml"));
+  EXPECT_NO_THROW(parse_scene(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ncenter = [\"60 A\", \"0 A\", \"0 A\"]") +
+                                  kStage, "ok.toml"));
+}
+
+TEST(SceneErrors, ConflictingConstraintsOnOverlappingGroups) {
+  const std::string groups = tube("name = \"t\"\npreset = \"paper-mwcnt\"\nelements = 10") +
+                             "[[group]]\nname = \"left\"\ntube = \"t\"\nelements = [0, 4]\n"
+                             "[[group]]\nname = \"mid\"\ntube = \"t\"\nelements = [3, 6]\n";
+  auto stage = [](const std::string& a1, const std::string& a2) {
+    return "[[stage]]\nsteps = 10\n[[stage.action]]\n" + a1 + "\n[[stage.action]]\n" + a2 + "\n";
+  };
+  expect_error(kHead + groups + stage("type = \"fix\"\ngroup = \"left\"",
+                                      "type = \"velocity\"\ngroup = \"mid\"\nvalue = [\"1 A/ps\", \"0 A/ps\", \"0 A/ps\"]"),
+               {"'stage[0].action[1]'", "translation of elements 3..4", "stage[0].action[0] (fix)"});
+  // different degrees of freedom, or loads, do not conflict
+  EXPECT_NO_THROW(parse_scene(kHead + groups + stage("type = \"fix\"\ngroup = \"left\"\ndofs = \"translation\"",
+                                                     "type = \"angular_velocity\"\ngroup = \"mid\"\nvalue = [\"1 rad/ps\", \"0 rad/ps\", \"0 rad/ps\"]"),
+                              "ok.toml"));
+  EXPECT_NO_THROW(parse_scene(kHead + groups + stage("type = \"fix\"\ngroup = \"left\"",
+                                                     "type = \"force\"\ngroup = \"mid\"\nvalue = [\"1 eV/A\", \"0 eV/A\", \"0 eV/A\"]"),
+                              "ok.toml"));
+  // the bend drive holds its whole tube
+  expect_error(kHead + groups + stage("type = \"bend_loop\"\ntube = \"t\"\noverlap = \"0 A\"\nlayer_gap = \"24 A\"",
+                                      "type = \"fix\"\ngroup = \"mid\"\ndofs = \"rotation\""),
+               {"'stage[0].action[1]'", "bend_loop"});
+}
+
+TEST(SceneErrors, DuplicatedSectionsAndKeys) {
+  expect_error(kGood + "[time]\nsafety = 0.5\n[time]\nsafety = 0.4\n", {"TOML syntax error"});
+  expect_error(kGood + "[output]\nframe_every = 3\nframe_every = 4\n", {"TOML syntax error"});
+}
+
+TEST(SceneErrors, SceneFileIsAFolder) {
+  try {
+    load_scene_file(std::filesystem::temp_directory_path().string());
+    ADD_FAILURE();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+}
+

@@ -84,7 +84,7 @@ class Runner:
         path = os.path.join(run_dir, "scene.toml")
         with open(path, "w") as f:
             f.write(scenes.to_toml(sc))
-        cmd = [self.binary, "run", path, "--out", run_dir, "--quiet", "--no-plots", "--threads", str(self.threads)]
+        cmd = [self.binary, "run", path, "--out", run_dir, "--quiet", "--no-plots", "--overwrite", "--threads", str(self.threads)]
         cmd += list(overrides.get("cli", []))
         env = dict(os.environ, OMP_PROC_BIND="false")
         t0 = time.monotonic()

@@ -66,7 +66,7 @@ if [[ " $steps " == *" bandwidth "* ]]; then
   bw_rc=${PIPESTATUS[0]}
 fi
 if [[ " $steps " == *" ring "* ]]; then
-  "$bin" run --backend cuda --quiet --no-plots --out "$work/ring_cuda" > "$out/ring_cuda.log" 2>&1
+  "$bin" run --backend cuda --quiet --no-plots --overwrite --out "$work/ring_cuda" > "$out/ring_cuda.log" 2>&1
   ring_rc=$?
   cp "$work/ring_cuda/run.json" "$out/ring_cuda_run.json" 2>/dev/null
   tail -n 3 "$out/ring_cuda.log"

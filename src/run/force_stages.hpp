@@ -8,6 +8,7 @@
 #include "bond_forces.hpp"
 #include "neighbor_list.hpp"
 #include "run/kernel_timers.hpp"
+#include "run/state_registry.hpp"
 #include "run/vdw_stage.hpp"
 
 namespace cntdem {
@@ -21,6 +22,10 @@ class ForceStage {
   // (0 on the first evaluation).
   virtual void compute(const SystemState<ExecSpace>& s, double dt_increment, KernelTimers& timers) = 0;
   virtual double energy() const = 0;
+  // State the stage carries from step to step, for checkpoints (names are
+  // prefixed by the stage); and what to redo once it has been restored.
+  virtual void checkpoint_views(StateRegistry<ExecSpace>&) const {}
+  virtual void after_restore(const SystemState<ExecSpace>&) {}
 };
 
 template <class ExecSpace>
@@ -35,6 +40,9 @@ class BondStage final : public ForceStage<ExecSpace> {
   double energy() const override { return bonds_.energy(); }
   // The bond memory Views: forces().for_each_state_view(visit).
   const BondForces<ExecSpace>& forces() const { return bonds_; }
+  void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
+    bonds_.for_each_state_view([&](const char* name, const auto& view) { r.add(std::string("bond.incremental.") + name, view); });
+  }
 
  private:
   BondForces<ExecSpace> bonds_;
@@ -51,17 +59,38 @@ class VdwStage final : public ForceStage<ExecSpace> {
   void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
     bool rebuild = false;
     timers.time("vdw::displacement_check", [&] { rebuild = nlist_.needs_rebuild(s); });
-    if (rebuild) timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
+    if (rebuild) {
+      timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
+      build_count_(0) = nlist_.builds();
+    }
     pairs_->compute(s, nlist_, timers);
   }
   double energy() const override { return pairs_->energy(); }
   void check() const { pairs_->check(); }
+  // The candidate set and the rebuild schedule depend on where the list was
+  // last built, so a restart rebuilds it at those positions (then puts the
+  // current ones back): the continuation sees exactly the same list.
+  void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
+    r.add("vdw.neighbor_list.build_positions", nlist_.build_positions());
+    r.add("vdw.neighbor_list.builds", build_count_);
+  }
+  void after_restore(const SystemState<ExecSpace>& s) override {
+    nlist_.set_build_count(0);  // never built yet: the next step builds it
+    if (build_count_(0) == 0) return;
+    typename SystemState<ExecSpace>::Vec now("cntdem::vdw::restore_positions", s.n);
+    Kokkos::deep_copy(now, s.x);
+    Kokkos::deep_copy(s.x, nlist_.build_positions());
+    nlist_.build(s);
+    Kokkos::deep_copy(s.x, now);
+    nlist_.set_build_count(build_count_(0));
+  }
   const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
   Kokkos::View<int*, typename ExecSpace::memory_space> contact_count() const { return pairs_->contact_count(); }
 
  private:
   std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach
   NeighborList<ExecSpace> nlist_;
+  Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count", 1};  // mirrors nlist_.builds(), for checkpoints
 };
 
 }  // namespace cntdem

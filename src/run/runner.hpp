@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "run/fault_injection.hpp"
 #include "scene/scene.hpp"
 
 namespace cntdem {
@@ -14,6 +15,10 @@ struct RunOptions {
   bool quiet = false;
   bool plots = true;                // run tools/plot_run.py after the run
   bool outputs = true;              // write files at all (tests may turn them off)
+  std::string restart;              // checkpoint file to continue from; "" = start from the scene
+  long checkpoint_every = -1;       // steps between checkpoints; < 0 = the scene's [output] checkpoint_every
+  bool overwrite = false;           // replace a previous run's files in out_dir instead of keeping them in previous.N/
+  FaultInjection fault;             // test hook for the NaN trap; off by default
 };
 
 // Backends compiled into this binary, best first.

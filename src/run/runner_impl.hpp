@@ -6,9 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <sstream>
 
 #include "analysis/ring_analysis.hpp"
 #include "analysis/vibration_report.hpp"
+#include "io/checkpoint_file.hpp"
 #include "io/frame.hpp"
 #include "io/h5md_writer.hpp"
 #include "io/lammps_dump.hpp"
@@ -34,6 +37,76 @@ inline void prepare_out_dir(const std::string& dir) {
     if (!f) throw std::runtime_error("output folder '" + dir + "': not writable");
   }
   fs::remove(probe, ec);
+}
+
+// The files a run writes into its output folder (temporary ones included).
+inline const std::vector<std::string>& run_output_files() {
+  static const std::vector<std::string> files{
+      "run.json",        "run.json.tmp",    "scene.toml",        "kokkos_configuration.txt", "trajectory.h5",
+      "trajectory.xdmf", "trajectory.xdmf.tmp", "trajectory.dump", "thermo.log",              "checkpoint.h5",
+      "checkpoint.h5.tmp", "energy_history.png", "configuration.png"};
+  return files;
+}
+
+// Nothing a previous run wrote is lost: when `dir` holds a run (its run.json)
+// the run's files move into dir/previous.N (the first free N) before a new
+// run writes there; with `overwrite` they are deleted instead. Called after
+// every check of the scene, checkpoint and folder has passed. Returns the
+// folder they went to, or "" when there was nothing to keep.
+inline std::string keep_previous_run(const std::string& dir, bool overwrite) {
+  if (!fs::exists(fs::path(dir) / "run.json")) return "";  // files without a run record are not a run
+  std::vector<fs::path> found;
+  for (const auto& f : run_output_files())
+    if (fs::exists(fs::path(dir) / f)) found.push_back(fs::path(dir) / f);
+  if (found.empty()) return "";
+  std::error_code ec;
+  if (overwrite) {
+    for (const auto& f : found)
+      if (!fs::remove(f, ec) && ec) throw std::runtime_error("output folder '" + dir + "': cannot remove " + f.string() + ": " + ec.message());
+    return "";
+  }
+  fs::path keep;
+  for (int n = 1;; ++n) {
+    keep = fs::path(dir) / ("previous." + std::to_string(n));
+    if (!fs::exists(keep)) break;
+    if (n > 100000) throw std::runtime_error("output folder '" + dir + "': too many previous.N folders");
+  }
+  fs::create_directory(keep, ec);
+  if (ec) throw std::runtime_error("output folder '" + dir + "': cannot create " + keep.string() + " to keep the previous run: " + ec.message());
+  for (const auto& f : found) {
+    fs::rename(f, keep / f.filename(), ec);
+    if (ec) throw std::runtime_error("output folder '" + dir + "': cannot move " + f.string() + " into " + keep.string() + ": " + ec.message());
+  }
+  return keep.string();
+}
+
+// A checkpoint continues only the scene it was made for; names the first
+// line that differs.
+inline void check_checkpoint_scene(const io::CheckpointData& c, const Scene& scene, const std::string& file) {
+  if (c.scene_text == scene.text) return;
+  std::istringstream a(c.scene_text), b(scene.text);
+  std::string la, lb;
+  int line = 0;
+  for (;;) {
+    const bool ga = static_cast<bool>(std::getline(a, la)), gb = static_cast<bool>(std::getline(b, lb));
+    ++line;
+    if (!ga) la = "<end of file>";
+    if (!gb) lb = "<end of file>";
+    if (la != lb || (!ga && !gb)) break;
+  }
+  throw io::CheckpointError(file, "was written for another scene (scene hash " + io::scene_hash(c.scene_text) + ", " + scene.source +
+                                      " has " + io::scene_hash(scene.text) + "): line " + std::to_string(line) +
+                                      " differs: the checkpoint's scene has '" + la + "', " + scene.source + " has '" + lb +
+                                      "'. Restart with the scene stored in the checkpoint: cntdem run --restart " + file);
+}
+
+// Steps between checkpoints: the scene's (or the command line's) value, or
+// about ten over the run, on the health-check grid so that each checkpoint
+// holds a state whose forces were checked finite.
+inline long checkpoint_interval(const Scene& scene, const RunOptions& opts, long total_steps, long check_every) {
+  long every = opts.checkpoint_every >= 0 ? opts.checkpoint_every : scene.output.checkpoint_every;
+  if (every <= 0) every = std::max(check_every, (total_steps / 10 + check_every - 1) / check_every * check_every);
+  return every;
 }
 
 // Everything written during a run; each writer flushes as it goes so an
@@ -143,6 +216,24 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   const auto t_start = clock::now();
   const HostSystem host = build_system(scene);
   Simulation<ExecSpace> sim(scene, host);
+  sim.validate_protocol();
+  // A restart reads and checks its checkpoint before anything is written.
+  std::optional<io::CheckpointData> ck;
+  if (!opts.restart.empty()) {
+    ck = io::read_checkpoint(opts.restart);
+    check_checkpoint_scene(*ck, scene, opts.restart);
+    sim.restore(*ck, opts.restart);
+  }
+  nlohmann::json stages = nlohmann::json::array();
+  if (ck) {
+    try {
+      stages = nlohmann::json::parse(ck->history);
+    } catch (const std::exception& e) {
+      throw io::CheckpointError(opts.restart, std::string("its run history is not valid JSON: ") + e.what());
+    }
+    if (!stages.is_array()) throw io::CheckpointError(opts.restart, "its run history is not a list of stages");
+  }
+  if (opts.fault.armed()) sim.inject_fault(opts.fault);
 
   nlohmann::json rec;
   rec["program"] = {{"name", "cntdem"}, {"version", program_version()}, {"git_hash", git_hash()}};
@@ -160,13 +251,20 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["pipeline"] = sim.pipeline();
   record_box_and_generator(rec, scene, host);
   rec["status"] = "running";
+  if (ck)
+    rec["restarted_from"] = {{"checkpoint", opts.restart}, {"step", ck->step}, {"created", ck->created},
+                             {"git_hash", ck->git_hash}, {"program_version", ck->program_version}};
 
   long total_steps = 0;
   for (const auto& st : scene.stages) total_steps += st.steps;
   const long frame_every = scene.output.frame_every > 0 ? scene.output.frame_every : std::max(1L, total_steps / 40);
   const long thermo_every = scene.output.thermo_every > 0 ? scene.output.thermo_every : std::max(1L, total_steps / 200);
-  // health and stop checks more often than thermo lines on long runs
-  const long check_every = std::min(thermo_every, 100L);
+  // health checks (NaN trap, stability guard) and stop criteria: more often
+  // than thermo lines on long runs, unless the scene says how often
+  const long check_every = scene.output.check_every > 0 ? scene.output.check_every : std::min(thermo_every, 100L);
+  const bool checkpoints = opts.outputs && scene.output.checkpoint;
+  const long checkpoint_every = checkpoint_interval(scene, opts, total_steps, check_every);
+  const long restart_step = ck ? ck->step : -1;
 
   RunOutputs out;
   const std::string dir = opts.out_dir;
@@ -181,6 +279,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
 
   if (opts.outputs) {
     prepare_out_dir(dir);
+    const std::string kept = keep_previous_run(dir, opts.overwrite);
+    if (!kept.empty()) {
+      rec["previous_run_kept_in"] = kept;
+      if (!opts.quiet) std::printf("the previous run in %s was moved to %s\n", dir.c_str(), kept.c_str());
+    }
     {
       std::ofstream f(dir + "/scene.toml");
       f << scene.text;
@@ -215,7 +318,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     write_record();
   }
 
-  long last_frame_step = -1;
+  long last_frame_step = ck ? ck->last_frame_step : -1;
   auto write_frame = [&]() {
     if ((!out.h5 && !out.dump) || sim.step_count() == last_frame_step) return;
     last_frame_step = sim.step_count();
@@ -265,23 +368,65 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::fflush(stdout);
   };
 
-  nlohmann::json stages = nlohmann::json::array();
+  // The run's history as a checkpoint holds it: what was written when its
+  // state was taken.
+  struct Bookmark {
+    std::size_t stages_done = 0;
+    long last_frame_step = -1;
+  } pending_mark, good_mark;
+  auto save_checkpoint = [&](io::CheckpointData d, const Bookmark& mark) {
+    d.program_version = program_version();
+    d.git_hash = git_hash();
+    d.created = now_iso8601();
+    d.last_frame_step = mark.last_frame_step;
+    nlohmann::json hist = nlohmann::json::array();
+    for (std::size_t i = 0; i < mark.stages_done && i < stages.size(); ++i) hist.push_back(stages[i]);
+    d.history = hist.dump();
+    io::write_checkpoint(dir + "/checkpoint.h5", d);
+    rec["checkpoint"] = {{"file", "checkpoint.h5"}, {"step", d.step}, {"every", checkpoint_every}};
+  };
+
   Thermo last;
   auto tip_series = vibration_series_for(scene, host);  // sampled at every check of the last stage
+  bool in_physics = false;  // an exception from the simulation itself, not from the outputs
+  auto physics = [&](auto&& f) {
+    in_physics = true;
+    f();
+    in_physics = false;
+  };
   try {
-    for (const auto& st : scene.stages) {
-      sim.begin_stage(st);
-      const long start = sim.step_count();
-      const double start_time = sim.time();
+    for (std::size_t si = ck ? ck->stage_index : 0; si < scene.stages.size(); ++si) {
+      const StageSpec& st = scene.stages[si];
+      const bool resumed = ck && si == static_cast<std::size_t>(ck->stage_index);
+      if (!resumed) sim.begin_stage(st);
+      const long start = resumed ? ck->stage_start : sim.step_count();
+      const double start_time = start * sim.dt();
+      const long k0 = sim.step_count() - start;
       std::string why = "steps";
-      for (long k = 0; k < st.steps; ++k) {
-        sim.compute_forces();
+      for (long k = k0; k < st.steps; ++k) {
         const long step = sim.step_count();
-        const bool check = (step % check_every == 0) || k == 0;
-        // a frame at every stage start too, so pictures can show each stage's state
-        if (step % frame_every == 0 || k == 0) write_frame();
-        if (check) {
-          sim.check_health();
+        // regular checks (thermo, stop criteria) keep the grid of an
+        // uninterrupted run; the health check also runs where a checkpoint is
+        // due and where a restart resumed, so every saved state is a checked one
+        // (thermo steps count too: a thermo_every that check_every does not
+        // divide would otherwise lose its lines between common multiples)
+        const bool regular = (step % check_every == 0) || (step % thermo_every == 0) || k == 0;
+        const bool checkpoint_due = checkpoints && step % checkpoint_every == 0 && step != restart_step;
+        const bool health = regular || checkpoint_due || k == k0;
+        if (health) {
+          sim.take_snapshot();
+          pending_mark = {stages.size(), last_frame_step};
+        }
+        physics([&] { sim.compute_forces(); });
+        // a frame at every stage start (and restart) too, so pictures can show each stage's state
+        if (step % frame_every == 0 || k == k0) write_frame();
+        if (health) {
+          physics([&] { sim.check_health(); });
+          sim.snapshot_passed();
+          if (sim.good_step() == step) good_mark = pending_mark;
+          if (checkpoint_due && sim.good_step() == step) save_checkpoint(sim.good_checkpoint(), good_mark);
+        }
+        if (regular) {
           last = sim.thermo();
           if (step % thermo_every == 0 || k == 0) record_thermo(last);
           progress(last, st.name, k == 0);
@@ -292,7 +437,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
             break;
           }
         }
-        sim.advance();
+        physics([&] { sim.advance(); });
       }
       stages.push_back({{"name", st.name},
                         {"method", st.method},
@@ -303,20 +448,67 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     }
     // Final state: forces at the final positions (a no-op when the loop
     // stopped right after computing them), a last frame and thermo line.
-    sim.compute_forces();
-    sim.check_health();
+    physics([&] { sim.compute_forces(); });
+    physics([&] { sim.check_health(); });
     last = sim.thermo();
     record_thermo(last);
     write_frame();
     progress(last, "done", true);
   } catch (const std::exception& e) {
-    rec["status"] = std::string("failed: ") + e.what();
+    const long detected = sim.step_count();
+    std::string why = e.what();
+    nlohmann::json failure = {{"detected_at_step", detected}, {"message", e.what()}};
+    // keep the last good state
+    std::string kept;
+    if (checkpoints && sim.has_good_state()) {
+      try {
+        save_checkpoint(sim.good_checkpoint(), good_mark);
+        failure["checkpoint_step"] = sim.good_step();
+        kept = "; the last good state (step " + std::to_string(sim.good_step()) + ") is in " + dir + "/checkpoint.h5";
+      } catch (const std::exception& ce) {
+        failure["checkpoint_error"] = ce.what();
+      }
+    }
+    // where a non-finite value came from: replay from the last good state
+    const auto* nf = dynamic_cast<const NonFiniteError*>(&e);
+    int element = nf ? nf->element() : -1;
+    if (in_physics) {
+      const auto origin = sim.trace_non_finite(detected);
+      if (origin.found) {
+        element = origin.element;
+        failure["origin"] = {{"step", origin.step},
+                             {"element", origin.element},
+                             {"tube", host.tube[origin.element]},
+                             {"index", host.index[origin.element]},
+                             {"effect", origin.effect},
+                             {"what", origin.what},
+                             {"replayed_from_step", origin.replayed_from}};
+        why += "; first " + origin.what + " at step " + std::to_string(origin.step) + " in element " + std::to_string(origin.element) +
+               " (tube " + std::to_string(host.tube[origin.element]) + ", index " + std::to_string(host.index[origin.element]) +
+               "), produced by effect '" + origin.effect + "' (replayed from step " + std::to_string(origin.replayed_from) + ")";
+      } else if (!origin.error.empty()) {
+        failure["origin"] = {{"step", origin.step}, {"effect", origin.effect}, {"error", origin.error},
+                             {"replayed_from_step", origin.replayed_from}};
+      }
+    }
+    why += kept;
+    rec["status"] = std::string("failed: ") + why;
     rec["stages"] = stages;
-    rec["failed_at_step"] = sim.step_count();
-    if (auto* nf = dynamic_cast<const NonFiniteError*>(&e)) rec["failed_element"] = nf->element();
-    if (auto* ie = dynamic_cast<const InstabilityError*>(&e)) rec["failed_element"] = ie->element();
-    write_record();
-    throw;
+    rec["failed_at_step"] = detected;
+    rec["failure"] = failure;
+    const auto* ie = dynamic_cast<const InstabilityError*>(&e);
+    if (ie && element < 0) element = ie->element();
+    if (element >= 0) rec["failed_element"] = element;
+    try {
+      write_record();
+    } catch (const std::exception& we) {
+      std::fprintf(stderr, "cntdem: cannot write the run record: %s\n", we.what());
+    }
+    // the same kind of error, with what the trap found and where the last good state is
+    if (nf) throw NonFiniteError(element, detected, why);
+    if (ie) throw InstabilityError(ie->element(), ie->step(), why);
+    if (why == e.what() || dynamic_cast<const SceneError*>(&e) || dynamic_cast<const io::CheckpointError*>(&e)) throw;
+    throw std::runtime_error(why);
   }
   const double wall = std::chrono::duration<double>(clock::now() - t_start).count();
 
@@ -326,7 +518,9 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["wall_time_s"] = wall;
   const double loop = sim.timers().total();
   rec["kernel_time_s"] = loop;
-  rec["element_steps_per_s"] = loop > 0 ? static_cast<double>(host.n) * sim.step_count() / loop : 0.0;
+  const long steps_here = sim.step_count() - (ck ? ck->step : 0);  // a restarted run times only its own steps
+  rec["steps_this_run"] = steps_here;
+  rec["element_steps_per_s"] = loop > 0 ? static_cast<double>(host.n) * steps_here / loop : 0.0;
   nlohmann::json kernels = nlohmann::json::object();
   for (const auto& [label, e] : sim.timers().entries())
     kernels[label] = {{"seconds", e.seconds}, {"calls", e.calls}, {"share", loop > 0 ? e.seconds / loop : 0.0}};

@@ -19,8 +19,11 @@
 #include "group_actions.hpp"
 #include "leapfrog.hpp"
 #include "observables.hpp"
+#include "io/checkpoint_file.hpp"
+#include "run/fault_injection.hpp"
 #include "run/force_stages.hpp"
 #include "run/kernel_timers.hpp"
+#include "run/state_registry.hpp"
 #include "run/total_bond_stage.hpp"
 #include "scene/scene.hpp"
 #include "stability_guard.hpp"
@@ -140,6 +143,7 @@ class Simulation {
     guard_speed_ = spacing / dt_undamped_;
     guard_spin_ = 1.0 / dt_undamped_;
     guard_ = StabilityGuard<ExecSpace>(s_.n, guard_speed_, guard_spin_);
+    register_state();
   }
 
   double dt() const { return dt_; }
@@ -167,6 +171,7 @@ class Simulation {
   // Enter a protocol stage: drop the previous stage's constraints, set up its
   // loads and drives.
   void begin_stage(const StageSpec& st) {
+    note_stage_entry(st);
     stage_ = &st;
     set_damping(st.local_alpha, st.viscous_rate);
     fire_active_ = st.method == "fire";
@@ -192,21 +197,7 @@ class Simulation {
     drives_.clear();
     for (const auto& a : st.actions) {
       if (a.type == "bend_loop") {
-        const TubeLayout& t = host_.tubes.at(a.tube);
-        const TubeParams& p = host_.types.at(t.type);
-        BendLoopDrive d;
-        d.first = t.first;
-        d.count = t.count;
-        d.spacing = p.spacing;
-        d.center = {t.center[0], t.center[1], t.center[2]};
-        d.frame = {t.frame[0], t.frame[1], t.frame[2], t.frame[3]};
-        const double contour = (t.count - 1) * p.spacing;
-        if (a.overlap >= contour) throw SceneError(scene_.source, "stage.action.overlap", "must be shorter than the tube");
-        d.kappa_final = 2.0 * M_PI / (contour - a.overlap);
-        d.rise_final = a.layer_gap / (2.0 * M_PI);
-        if (d.rise_final * d.kappa_final >= 1.0)
-          throw SceneError(scene_.source, "stage.action.layer_gap", "too large for the loop radius");
-        drives_.push_back(d);
+        drives_.push_back(make_bend_loop_drive(a));
         continue;
       }
       const GroupSpec* g = scene_.group(a.group);
@@ -240,11 +231,15 @@ class Simulation {
     if (forces_step_ == step_) return;
     forces_step_ = step_;
     timers_.time("clear_forces", [&] { clear_forces(s_); });
-    for (auto& st : stages_) st->compute(s_, last_move_dt_, timers_);
+    for (auto& st : stages_) {
+      st->compute(s_, last_move_dt_, timers_);
+      after_effect(st->label());
+    }
     if (stage_) {
       const double frac = stage_progress(1);
       for (const auto& action : actions_)  // (lambdas capture no structured bindings before C++20)
         timers_.time("actions::group", [&] { apply_group_action(s_, action.first, ramp_factor(action.second, frac)); });
+      after_effect("actions");
     }
     if (pending_close_) {
       pending_close_ = false;
@@ -255,6 +250,7 @@ class Simulation {
       else
         timers_.time("integrate::velocity_verlet",
                      [&] { velocity_verlet_close<ExecSpace, false>(s_, dt_, damping_, guard_); });
+      after_effect("integration");
     }
   }
 
@@ -263,6 +259,7 @@ class Simulation {
     if (stage_) {
       const double lam = smooth_ramp(stage_progress(1));
       for (const auto& d : drives_) timers_.time("actions::bend_loop", [&] { d.apply(s_, lam, dt_); });
+      if (!drives_.empty()) after_effect("actions");
     }
     guard_.step = step_;
     if (fire_active_) {
@@ -287,6 +284,7 @@ class Simulation {
         timers_.time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s_, dt_, damping_, guard_); });
       last_move_dt_ = dt_;
     }
+    after_effect("integration");
     ++step_;
     time_ = step_ * dt_;  // no accumulated round-off
   }
@@ -354,6 +352,15 @@ class Simulation {
     auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.omega);
     const double speed = std::sqrt(v(e, 0) * v(e, 0) + v(e, 1) * v(e, 1) + v(e, 2) * v(e, 2));
     const double spin = std::sqrt(w(e, 0) * w(e, 0) + w(e, 1) * w(e, 1) + w(e, 2) * w(e, 2));
+    // A NaN or inf velocity trips the guard too, but it is a non-finite
+    // state (a NaN force or position upstream), not an unstable time step.
+    if (!std::isfinite(speed) || !std::isfinite(spin))
+      throw NonFiniteError(e, trip.step,
+                           "non-finite state at step " + std::to_string(trip.step) + ", element " + std::to_string(e) +
+                               " (tube " + std::to_string(host_.tube[e]) + ", index " + std::to_string(host_.index[e]) +
+                               "): its " + (std::isfinite(speed) ? "spin" : "velocity") +
+                               " became non-finite in the position update (the stability guard froze it); "
+                               "effects in the pipeline: " + join(pipeline()));
     const double dtc = critical_time_step(host_, scene_);
     char buf[640];
     std::snprintf(buf, sizeof buf,
@@ -363,6 +370,132 @@ class Simulation {
                   trip.step, e, host_.tube[e], host_.index[e], speed, spin, guard_speed_, guard_spin_, dt_ * 1e3,
                   dt_ / dtc, dtc * 1e3, fire_active_ ? " (in a FIRE stage)" : "");
     throw InstabilityError(e, trip.step, buf);
+  }
+
+  // Checks every stage's actions now, so that a bad one is refused before the
+  // run starts (and before any output is written), not when its stage begins.
+  void validate_protocol() const {
+    for (const auto& st : scene_.stages)
+      for (const auto& a : st.actions)
+        if (a.type == "bend_loop") make_bend_loop_drive(a);
+  }
+
+  // ---- checkpoint, restart and the NaN trap ---------------------------------
+  // A checkpoint is taken at the start of a step (after advance(), before
+  // compute_forces()): the incremental bond memory has not yet absorbed the
+  // step's motion, so a restart recomputes the step's forces exactly.
+  using Registry = StateRegistry<ExecSpace>;
+
+  bool at_step_start() const { return forces_step_ != step_; }
+  int stage_index() const { return stage_index_; }
+  const Registry& state_registry() const { return registry_; }
+
+  // The full state now (at the start of a step), for a checkpoint file.
+  io::CheckpointData checkpoint() const {
+    if (!at_step_start()) throw std::logic_error("Simulation::checkpoint: only at the start of a step");
+    return checkpoint_of(Registry::Copy::Live, clock());
+  }
+
+  // Continues from a checkpoint of this scene (the caller compared the scene):
+  // state, clock and protocol stage. `file` names the checkpoint in errors.
+  void restore(const io::CheckpointData& c, const std::string& file) {
+    const long nst = static_cast<long>(scene_.stages.size());
+    if (c.stage_index < 0 || c.stage_index >= nst)
+      throw io::CheckpointError(file, "stage index " + std::to_string(c.stage_index) + " is not a stage of this scene (it has " +
+                                          std::to_string(nst) + ")");
+    if (c.step < 0 || c.stage_start < 0 || c.step < c.stage_start ||
+        c.step - c.stage_start >= scene_.stages[c.stage_index].steps)
+      throw io::CheckpointError(file, "step " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) +
+                                          " starting at step " + std::to_string(c.stage_start));
+    if (!(c.dt > 0 && std::isfinite(c.dt))) throw io::CheckpointError(file, "time step " + std::to_string(c.dt) + " ps is invalid");
+    dt_ = c.dt;  // the run goes on with the step it was made with
+    restore_from(c, Registry::Copy::Live, clock_from(c, file), file);
+  }
+
+  // NaN trap: a device copy of the state at the start of a checked step ...
+  void take_snapshot() {
+    if (!at_step_start()) return;  // forces already computed (a stage began right after an early stop)
+    registry_.take_pending();
+    pending_clock_ = clock();
+    has_pending_ = true;
+  }
+  // ... becomes the last good state once that step's forces passed the check.
+  void snapshot_passed() {
+    if (!has_pending_ || pending_clock_.step != step_) return;
+    registry_.promote_pending();
+    std::swap(pending_clock_, good_clock_);
+    has_good_ = true;
+    has_pending_ = false;
+  }
+  bool has_good_state() const { return has_good_; }
+  long good_step() const { return has_good_ ? good_clock_.step : -1; }
+  io::CheckpointData good_checkpoint() const { return checkpoint_of(Registry::Copy::Good, good_clock_); }
+
+  // Where a non-finite value came from.
+  struct NonFiniteOrigin {
+    bool found = false;
+    long step = -1;          // the step whose effect produced it
+    int element = -1;
+    std::string effect;      // bonds, vdw, actions, integration, ... or "restored state"
+    std::string what;        // "non-finite value" or "stability limit exceeded" (the guard froze the element)
+    std::string error;       // an exception the replay met instead
+    long replayed_from = -1; // the good state the replay started from
+  };
+
+  // Replays from the last good state to `detected_step` (re-applying any
+  // injected fault), checking every element after every effect; returns the
+  // first effect whose output is not finite (or trips the stability guard). Runs are deterministic, so the
+  // replay meets the same values. Leaves the simulation in the replayed state.
+  NonFiniteOrigin trace_non_finite(long detected_step) {
+    NonFiniteOrigin o;
+    if (!has_good_ && !has_pending_) return o;
+    const Clock k = has_good_ ? good_clock_ : pending_clock_;
+    o.replayed_from = k.step;
+    restore_from(io::CheckpointData{}, has_good_ ? Registry::Copy::Good : Registry::Copy::Pending, k, "");
+    struct Found {};
+    std::string last = "restored state";
+    replaying_ = true;
+    probe_ = [&](const std::string& effect) {
+      last = effect;
+      int bad = first_non_finite(s_);
+      o.what = "non-finite value";
+      if (bad < 0) {  // the stability guard stops a blow-up before it overflows: its first trip counts too
+        const GuardTrip trip = first_trip(guard_);
+        bad = trip.element;
+        o.what = "stability limit exceeded";
+      }
+      if (bad < 0) return;
+      o.found = true;
+      o.step = step_;
+      o.element = bad;
+      o.effect = effect;
+      throw Found{};
+    };
+    try {
+      probe_("restored state");
+      while (step_ <= detected_step) {
+        enter_recorded_stages(false);
+        compute_forces();
+        if (step_ >= detected_step) break;
+        enter_recorded_stages(true);
+        advance();
+      }
+    } catch (const Found&) {
+    } catch (const std::exception& e) {
+      o.error = e.what();
+      o.step = step_;
+      o.effect = "after " + last;
+    }
+    probe_ = nullptr;
+    replaying_ = false;
+    return o;
+  }
+
+  // Test hook: poison one element right after an effect at a step.
+  void inject_fault(const FaultInjection& f) {
+    if (f.armed() && (f.element < 0 || f.element >= s_.n))
+      throw std::invalid_argument("inject_fault: element " + std::to_string(f.element) + " out of range");
+    fault_ = f;
   }
 
   // Progress in [0,1] of the current stage after `ahead` more steps.
@@ -398,6 +531,142 @@ class Simulation {
     for (std::size_t i = 0; i < view.extent(0); ++i)
       for (int c = 0; c < comps; ++c) out[comps * i + c] = m(i, c);
     return out;
+  }
+
+  // ---- checkpoint, restart and the NaN trap: internals ----------------------
+  struct Clock {
+    long step = 0;
+    int stage_index = -1;
+    long stage_start = 0;
+    double last_move_dt = 0;      // the step of the last position update (0 before any)
+    bool pending_close = false;   // velocity Verlet: the drift awaits its closing half kick
+    FireController::State fire;   // a FIRE stage's controller
+  };
+  struct StageEntry {
+    long step;
+    int stage;
+    bool after_compute;  // entered after this step's forces were computed (early stop of the previous stage)
+  };
+  Clock clock() const { return {step_, stage_index_, stage_start_, last_move_dt_, pending_close_, fire_.state()}; }
+  // The integrator's state between steps, as named values in the checkpoint.
+  static std::vector<std::pair<std::string, double>> integrator_values(const Clock& k) {
+    return {{"last_move_dt", k.last_move_dt},
+            {"pending_close", k.pending_close ? 1.0 : 0.0},
+            {"fire.dt", k.fire.dt},
+            {"fire.alpha", k.fire.alpha},
+            {"fire.n_pos", static_cast<double>(k.fire.n_pos)},
+            {"fire.restarts", static_cast<double>(k.fire.restarts)}};
+  }
+  static Clock clock_from(const io::CheckpointData& c, const std::string& file) {
+    Clock k;
+    k.step = c.step;
+    k.stage_index = c.stage_index;
+    k.stage_start = c.stage_start;
+    auto value = [&](const char* name) {
+      for (const auto& [n, v] : c.integrator)
+        if (n == name) return v;
+      throw io::CheckpointError(file, std::string("lacks the integrator value '") + name + "' (written by another build?)");
+    };
+    k.last_move_dt = value("last_move_dt");
+    k.pending_close = value("pending_close") != 0;
+    k.fire.dt = value("fire.dt");
+    k.fire.alpha = value("fire.alpha");
+    k.fire.n_pos = static_cast<int>(value("fire.n_pos"));
+    k.fire.restarts = static_cast<long>(value("fire.restarts"));
+    return k;
+  }
+
+  void register_state() {
+    registry_.add("element.x", s_.x);
+    registry_.add("element.v", s_.v);
+    registry_.add("element.omega", s_.omega);
+    registry_.add("element.q", s_.q);
+    registry_.add("element.force", s_.force);
+    registry_.add("element.torque", s_.torque);
+    registry_.add("element.mass", s_.mass);
+    registry_.add("element.inertia", s_.inertia);
+    registry_.add("element.radius", s_.radius);
+    registry_.add("element.tube", s_.tube);
+    registry_.add("element.index", s_.index);
+    registry_.add("element.dof_mask", s_.dof_mask);
+    registry_.add("bond.ends", s_.bond_ends);
+    registry_.add("bond.stiffness", s_.bond_stiffness);
+    registry_.add("integrator.guard_tripped", guard_.tripped);  // all -1 in a healthy state
+    for (const auto& st : stages_) st->checkpoint_views(registry_);
+  }
+
+  io::CheckpointData checkpoint_of(typename Registry::Copy c, const Clock& k) const {
+    io::CheckpointData d;
+    d.scene_text = scene_.text;
+    d.step = k.step;
+    d.dt = dt_;
+    d.time = k.step * dt_;
+    d.stage_index = k.stage_index;
+    d.stage_start = k.stage_start;
+    d.integrator = integrator_values(k);
+    d.arrays = registry_.save(c);
+    return d;
+  }
+
+  // State from a checkpoint's arrays (Copy::Live) or a device copy, then the
+  // clock and the stage's actions; stages redo what depends on their state.
+  void restore_from(const io::CheckpointData& c, typename Registry::Copy from, const Clock& k, const std::string& file) {
+    step_ = k.step;
+    time_ = step_ * dt_;
+    restoring_ = true;
+    if (k.stage_index >= 0) begin_stage(scene_.stages.at(k.stage_index));
+    restoring_ = false;
+    stage_start_ = k.stage_start;
+    if (from == Registry::Copy::Live) registry_.load(c.arrays, file);
+    else registry_.restore(from);
+    last_move_dt_ = k.last_move_dt;
+    pending_close_ = k.pending_close;
+    fire_.set_state(k.fire);
+    forces_step_ = -1;
+    for (auto& st : stages_) st->after_restore(s_);
+  }
+
+  void note_stage_entry(const StageSpec& st) {
+    stage_index_ = -1;
+    for (std::size_t k = 0; k < scene_.stages.size(); ++k)
+      if (&scene_.stages[k] == &st) stage_index_ = static_cast<int>(k);
+    if (!restoring_ && !replaying_) stage_entries_.push_back({step_, stage_index_, forces_step_ == step_});
+  }
+  // During a replay: enter the stages the run entered at this step.
+  void enter_recorded_stages(bool after_compute) {
+    for (const auto& e : stage_entries_)
+      if (e.step == step_ && e.after_compute == after_compute && e.stage > stage_index_ && e.stage >= 0)
+        begin_stage(scene_.stages[e.stage]);
+  }
+
+  void after_effect(const std::string& effect) {
+    if (fault_.armed() && fault_.step == step_ && fault_.effect == effect) {
+      const double nan = std::nan("");
+      if (fault_.effect == "integration") Kokkos::deep_copy(Kokkos::subview(s_.x, fault_.element, 0), nan);
+      else Kokkos::deep_copy(Kokkos::subview(s_.force, fault_.element, 0), nan);
+    }
+    if (probe_) probe_(effect);
+  }
+
+  BendLoopDrive make_bend_loop_drive(const ActionSpec& a) const {
+    const TubeLayout& t = host_.tubes.at(a.tube);
+    const TubeParams& p = host_.types.at(t.type);
+    BendLoopDrive d;
+    d.first = t.first;
+    d.count = t.count;
+    d.spacing = p.spacing;
+    d.center = {t.center[0], t.center[1], t.center[2]};
+    d.frame = {t.frame[0], t.frame[1], t.frame[2], t.frame[3]};
+    const double contour = (t.count - 1) * p.spacing;
+    if (a.overlap >= contour)
+      throw SceneError(scene_.source, "stage.action.overlap",
+                       "the overlap (" + std::to_string(a.overlap) + " A) must be shorter than the tube (" +
+                           std::to_string(contour) + " A)");
+    d.kappa_final = 2.0 * M_PI / (contour - a.overlap);
+    d.rise_final = a.layer_gap / (2.0 * M_PI);
+    if (d.rise_final * d.kappa_final >= 1.0)
+      throw SceneError(scene_.source, "stage.action.layer_gap", "too large for the loop radius");
+    return d;
   }
 
   void upload() {
@@ -490,6 +759,15 @@ class Simulation {
   std::vector<std::pair<GroupAction, std::string>> actions_;
   std::vector<BendLoopDrive> drives_;
   KernelTimers timers_;
+  // checkpoint, restart and the NaN trap
+  Registry registry_;
+  int stage_index_ = -1;
+  std::vector<StageEntry> stage_entries_;
+  Clock pending_clock_, good_clock_;
+  bool has_pending_ = false, has_good_ = false;
+  bool restoring_ = false, replaying_ = false;
+  FaultInjection fault_;
+  std::function<void(const std::string&)> probe_;
 };
 
 }  // namespace cntdem

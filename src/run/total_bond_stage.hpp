@@ -19,6 +19,9 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
   double energy() const override { return bonds_.energy(); }
   // The reference-state Views: forces().for_each_state_view(visit).
   const BondForcesTotal<ExecSpace>& forces() const { return bonds_; }
+  void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
+    bonds_.for_each_state_view([&](const char* name, const auto& view) { r.add(std::string("bond.total.") + name, view); });
+  }
 
  private:
   BondForcesTotal<ExecSpace> bonds_;

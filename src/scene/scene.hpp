@@ -111,7 +111,7 @@ struct Scene {
     double taper_width = 0;       // A; 0 = default (20% of the cutoff)
     double skin = 10.0;          // A
     double exclusion = 0;        // A of chain arc; 0 = default (2 x cutoff)
-    double core_switch_D = 0.25; // D below which the law continues quadratically
+    double core_switch_D = 0.25; // D below which the law continues linearly (constant force)
   } vdw;
   struct Damping {
     double local_alpha = 0.7;    // PFC default
@@ -127,6 +127,9 @@ struct Scene {
     long frame_every = 0;        // 0 = about 40 frames over the run
     long thermo_every = 0;       // 0 = about 200 lines over the run
     bool h5md = true, dump = true, plots = true;
+    bool checkpoint = true;      // checkpoint.h5: periodically and on failure
+    long checkpoint_every = 0;   // steps; 0 = about 10 over the run
+    long check_every = 0;        // steps between health checks (NaN trap, guard, stop criteria); 0 = min(thermo_every, 100)
   } output;
   std::string analysis = "none"; // ring | tube_pair | beam | vibration | none
   BoxSpec box;

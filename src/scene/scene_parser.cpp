@@ -3,12 +3,15 @@
 // allowed range or values.
 #include <toml++/toml.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "params/tube_params.hpp"
 #include "scene/quantity.hpp"
 #include "scene/scene.hpp"
 
@@ -19,6 +22,28 @@ std::string fmt(double v) {
   std::ostringstream o;
   o << v;
   return o.str();
+}
+
+// Bounds that keep every later computation finite (cell-list extents, forces
+// on a single element); far beyond any physical scene.
+constexpr double kMaxCoordinate = 1e7;  // A (1 mm)
+double max_action_magnitude(Dimension d) {
+  switch (d) {
+    case Dimension::Velocity: return 1e5;          // A/ps (1e7 m/s)
+    case Dimension::AngularVelocity: return 1e3;   // rad/ps
+    case Dimension::Force: return 1e5;             // eV/A
+    case Dimension::Moment: return 1e7;            // eV
+    default: return 1e12;
+  }
+}
+const char* internal_unit(Dimension d) {
+  switch (d) {
+    case Dimension::Velocity: return "A/ps";
+    case Dimension::AngularVelocity: return "rad/ps";
+    case Dimension::Force: return "eV/A";
+    case Dimension::Moment: return "eV";
+    default: return "";
+  }
 }
 
 // Reads one TOML table, remembering which keys were consumed so that unknown
@@ -201,9 +226,10 @@ void read_tube_type(Reader& r, TubeSpec& t, const std::string& default_preset = 
       const toml::array* p = w.as_array();
       if (!p || p->size() != 2 || !p->get(0)->is_integer() || !p->get(1)->is_integer())
         r.fail("walls", "expected chiralities like [[5,5],[10,10]]");
-      const int n1 = static_cast<int>(*p->get(0)->value<int64_t>()), m1 = static_cast<int>(*p->get(1)->value<int64_t>());
+      // range-checked as 64-bit values, before narrowing to int
+      const int64_t n1 = *p->get(0)->value<int64_t>(), m1 = *p->get(1)->value<int64_t>();
       if (n1 < 1 || n1 > 200 || m1 < 0 || m1 > n1) r.fail("walls", "each (n,m) needs 1 <= n <= 200 and 0 <= m <= n");
-      t.walls.emplace_back(n1, m1);
+      t.walls.emplace_back(static_cast<int>(n1), static_cast<int>(m1));
     }
   }
   if (t.preset.empty() == t.walls.empty()) r.fail("preset", "give exactly one of 'preset' or 'walls'");
@@ -226,6 +252,10 @@ void read_tubes(Reader& root, Scene& sc) {
     t.elements = static_cast<int>(r.integer("elements", 0, 2, 100000000));
     if (!t.elements) r.fail("elements", "is required: an integer in [2, 100000000]");
     t.center = r.vector_quantity("center", Dimension::Length, {0, 0, 0});
+    for (int c = 0; c < 3; ++c)
+      if (!(std::fabs(t.center[c]) <= kMaxCoordinate))
+        r.fail("center", "each component must be within +-" + fmt(kMaxCoordinate / 1e7) + " mm (+-" + fmt(kMaxCoordinate) +
+                             " A), got " + fmt(t.center[c]) + " A");
     t.direction = r.vector_number("direction", {1, 0, 0});
     const double dn = std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] +
                                 t.direction[2] * t.direction[2]);
@@ -291,6 +321,11 @@ ActionSpec read_action(Reader& r, const Scene& sc) {
                                                          : Dimension::Moment;
       if (!r.has("value")) r.fail("value", "is required: 3 components with units");
       a.value = r.vector_quantity("value", d, {0, 0, 0});
+      const double vmax = max_action_magnitude(d);
+      for (int c = 0; c < 3; ++c)
+        if (!(std::fabs(a.value[c]) <= vmax))
+          r.fail("value", "each component must be within +-" + fmt(vmax) + " " + internal_unit(d) + ", got " +
+                              fmt(a.value[c]) + " " + internal_unit(d));
       a.ramp = r.str("ramp", "none", {"none", "linear", "smooth"});
     }
   }
@@ -501,6 +536,132 @@ void apply_override(toml::table& doc, const std::string& spec, const std::string
   }
 }
 
+// ---- cross-checks: what no single key shows -------------------------------
+
+// The scene name is the default output folder, out/<name>.
+void check_scene_name(const std::string& file, const std::string& name) {
+  bool ok = !name.empty() && name.size() <= 128 && name[0] != '.';
+  for (const char ch : name)
+    ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.');
+  if (!ok)
+    throw SceneError(file, "scene.name",
+                     "\"" + name + "\" cannot name the output folder: use 1-128 letters, digits, '-', '_' or '.', "
+                     "not starting with '.'");
+}
+
+// Every tube must come out physical: a known preset or a consistent wall set,
+// and positive, finite masses, radii and stiffnesses.
+std::vector<double> check_tube_parameters(const Scene& sc) {
+  std::vector<double> spacing;
+  long total = 0;
+  const bool generated = !sc.generator.type.empty();
+  const std::size_t ntypes = generated ? 1 : sc.tubes.size();
+  for (std::size_t k = 0; k < ntypes; ++k) {
+    const TubeSpec& t = generated ? sc.generator.tube : sc.tubes[k];
+    const std::string key = (generated ? std::string("generator") : "tube[" + std::to_string(k) + "]") + "." +
+                            (t.preset.empty() ? "walls" : "preset");
+    TubeParams p;
+    try {
+      p = t.preset.empty() ? tube_from_walls(t.walls, t.cells_per_element, ModuliSource::ShellTheory)
+                           : tube_preset(t.preset);
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(sc.source, key, e.what());
+    }
+    const std::pair<const char*, double> derived[] = {
+        {"element mass (amu)", p.mass},           {"element radius R (A)", p.radius},
+        {"moment of inertia (amu A^2)", p.inertia}, {"bond length T (A)", p.spacing},
+        {"bond radius (A)", p.bond_radius},       {"k_n (eV/A^4)", p.kn},
+        {"k_s (eV/A^4)", p.ks},                   {"bond area (A^2)", p.area},
+        {"bond bending inertia (A^4)", p.bend_inertia}, {"bond polar inertia (A^4)", p.polar_inertia},
+        {"tube radius r (A)", p.tube_radius},     {"vdW well depth eps' (eV)", p.eps_prime},
+        {"vdW constant A", p.A},                  {"vdW constant B", p.B},
+        {"critical time step (ps)", p.dt_critical}};
+    for (const auto& [what, v] : derived)
+      if (!(v > 0 && std::isfinite(v)))
+        throw SceneError(sc.source, key, std::string("gives a tube whose ") + what + " is " + fmt(v) +
+                                             "; it must be positive and finite");
+    spacing.push_back(p.spacing);
+    total += t.elements;
+  }
+  if (total > 200000000L)
+    throw SceneError(sc.source, "tube", "the tubes have " + std::to_string(total) + " elements in all; at most 2e8 are supported");
+  return spacing;
+}
+
+// Two tubes on one line whose element ranges overlap would put elements on
+// top of each other (crossing tubes are fine: the vdW core pushes them apart).
+void check_coincident_tubes(const Scene& sc, const std::vector<double>& spacing) {
+  for (std::size_t a = 0; a < sc.tubes.size(); ++a)
+    for (std::size_t b = a + 1; b < sc.tubes.size(); ++b) {
+      const TubeSpec &ta = sc.tubes[a], &tb = sc.tubes[b];
+      const Vector3& u = ta.direction;
+      const double dot = u[0] * tb.direction[0] + u[1] * tb.direction[1] + u[2] * tb.direction[2];
+      if (std::fabs(std::fabs(dot) - 1.0) > 1e-12) continue;  // not parallel
+      double d[3], along = 0;
+      for (int c = 0; c < 3; ++c) {
+        d[c] = tb.center[c] - ta.center[c];
+        along += d[c] * u[c];
+      }
+      double off2 = 0;
+      for (int c = 0; c < 3; ++c) off2 += (d[c] - along * u[c]) * (d[c] - along * u[c]);
+      const double half_a = 0.5 * (ta.elements - 1) * spacing[a], half_b = 0.5 * (tb.elements - 1) * spacing[b];
+      if (off2 < 1e-6 && std::fabs(along) <= half_a + half_b)
+        throw SceneError(sc.source, "tube[" + std::to_string(b) + "].center",
+                         "tube \"" + tb.name + "\" lies on the axis of tube \"" + ta.name +
+                             "\" and overlaps it: their elements would sit inside each other; move it sideways or along the axis");
+    }
+}
+
+// Within a stage, each degree of freedom of an element takes at most one
+// kinematic constraint (fix, velocity, angular_velocity, bend_loop): a second
+// one would silently overwrite the first.
+void check_kinematic_conflicts(const Scene& sc) {
+  struct Drive {
+    std::size_t action;
+    int tube, first, last, dofs;
+    std::string type;
+  };
+  auto dof_names = [](int m) {
+    std::string o;
+    if (m & 7) o += "translation";
+    if (m & 56) o += o.empty() ? "rotation" : " and rotation";
+    return o;
+  };
+  for (std::size_t k = 0; k < sc.stages.size(); ++k) {
+    std::vector<Drive> drives;
+    const auto& acts = sc.stages[k].actions;
+    for (std::size_t i = 0; i < acts.size(); ++i) {
+      const ActionSpec& a = acts[i];
+      Drive d{i, a.tube, 0, 0, 0, a.type};
+      if (a.type == "bend_loop") {
+        d.first = 0;
+        d.last = sc.tubes[a.tube].elements - 1;
+        d.dofs = 63;
+      } else if (a.type == "fix" || a.type == "velocity" || a.type == "angular_velocity") {
+        const GroupSpec* g = sc.group(a.group);
+        d.tube = g->tube;
+        d.first = g->first;
+        d.last = g->last;
+        d.dofs = a.type == "velocity" ? 7 : a.type == "angular_velocity" ? 56
+                 : a.dofs == "all"    ? 63 : a.dofs == "translation" ? 7 : 56;
+      } else {
+        continue;  // loads add up; they never conflict
+      }
+      for (const Drive& o : drives) {
+        const int shared = o.dofs & d.dofs;
+        if (o.tube != d.tube || !shared || o.last < d.first || d.last < o.first) continue;
+        throw SceneError(sc.source, "stage[" + std::to_string(k) + "].action[" + std::to_string(i) + "]",
+                         a.type + " drives the " + dof_names(shared) + " of elements " +
+                             std::to_string(std::max(o.first, d.first)) + ".." + std::to_string(std::min(o.last, d.last)) +
+                             " of tube \"" + sc.tubes[d.tube].name + "\", which stage[" + std::to_string(k) + "].action[" +
+                             std::to_string(o.action) + "] (" + o.type +
+                             ") already drives; give each degree of freedom at most one constraint per stage");
+      }
+      drives.push_back(d);
+    }
+  }
+}
+
 }  // namespace
 
 int Scene::tube_index(const std::string& n) const {
@@ -600,9 +761,17 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     sc.output.h5md = r.boolean("h5md", true);
     sc.output.dump = r.boolean("lammps_dump", true);
     sc.output.plots = r.boolean("plots", true);
+    sc.output.checkpoint = r.boolean("checkpoint", true);
+    sc.output.checkpoint_every = r.integer("checkpoint_every", 0, 0, 10000000000L);
+    if (!sc.output.checkpoint && sc.output.checkpoint_every > 0)
+      r.fail("checkpoint_every", "given but checkpoint = false");
+    sc.output.check_every = r.integer("check_every", 0, 0, 10000000000L);
     r.finish();
   }
   root.finish();
+  check_scene_name(source, sc.name);
+  check_coincident_tubes(sc, check_tube_parameters(sc));
+  check_kinematic_conflicts(sc);
   // host analyses and the bend drive measure unwrapped, named tubes
   if ((sc.box.any_periodic() || !sc.generator.type.empty()) && sc.analysis != "none")
     throw SceneError(source, "scene.analysis",
@@ -621,6 +790,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
 }
 
 Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw SceneError(path, "file", "is a folder, not a scene file");
   std::ifstream in(path);
   if (!in) throw SceneError(path, "file", "cannot open the scene file");
   std::stringstream ss;
