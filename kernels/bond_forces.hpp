@@ -13,8 +13,10 @@ template <class ExecSpace>
 class BondForces {
  public:
   using S = SystemState<ExecSpace>;
-  explicit BondForces(const S& s)
-      : normal_("cntdem::bond::normal", s.n_bonds),
+  // mixed: the spring law in float (kernels/force_precision.hpp), chosen here once.
+  explicit BondForces(const S& s, bool mixed = false)
+      : mixed_(mixed),
+        normal_("cntdem::bond::normal", s.n_bonds),
         shear_("cntdem::bond::shear_force", s.n_bonds),
         bend_("cntdem::bond::bend_moment", s.n_bonds),
         normal_force_("cntdem::bond::normal_force", s.n_bonds),
@@ -48,6 +50,15 @@ class BondForces {
   // Advance the bond memory by the motion of the last step (dt = 0 on the
   // very first evaluation, when no motion has happened yet).
   void compute(const S& s, double dt) {
+    if (mixed_)
+      compute_in<float>(s, dt, "cntdem::bond::parallel_bond_incremental_float");
+    else
+      compute_in<double>(s, dt, "cntdem::bond::parallel_bond_incremental");
+  }
+
+  // The kernel with the spring law in scalar T (public: nvcc needs that for a lambda).
+  template <class T>
+  void compute_in(const S& s, double dt, const char* label) {
     auto x = s.x, v = s.v, w = s.omega;
     auto ends = s.bond_ends;
     auto stiff = s.bond_stiffness;
@@ -56,7 +67,7 @@ class BondForces {
     auto fj = force_j_, mj = moment_j_, xc = contact_;
     const BoxImage box(s.box);
     Kokkos::parallel_for(
-        "cntdem::bond::parallel_bond_incremental", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
+        label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
         KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
           BondMemory m;
@@ -74,7 +85,7 @@ class BondForces {
           k.wi = {w(i, 0), w(i, 1), w(i, 2)};
           k.wj = {w(j, 0), w(j, 1), w(j, 2)};
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
-          m = ParallelBondIncremental::update(m, k, st, dt);
+          m = ParallelBondIncremental::update<T>(m, k, st, dt);
           normal(b, 0) = m.normal.x; normal(b, 1) = m.normal.y; normal(b, 2) = m.normal.z;
           fn(b) = m.normal_force;
           shear(b, 0) = m.shear_force.x; shear(b, 1) = m.shear_force.y; shear(b, 2) = m.shear_force.z;
@@ -95,7 +106,8 @@ class BondForces {
 
   // Elastic energy of all bonds, from the bond memory the last compute() left (the same
   // values, so the same bits as evaluating it there; only thermo steps need it, and it costs
-  // four divisions per bond).
+  // four divisions per bond). In double in either precision: it is an observable of the
+  // double memory, not part of the force law.
   double energy() const {
     double e = 0;
     auto shear = shear_, bend = bend_;
@@ -132,7 +144,10 @@ class BondForces {
     visit("bend_moment", bend_);
   }
 
+  bool mixed() const { return mixed_; }
+
  private:
+  bool mixed_;
   typename S::Vec normal_, shear_, bend_;
   typename S::Scalar normal_force_, twist_;
   typename S::Vec force_j_, moment_j_, contact_;

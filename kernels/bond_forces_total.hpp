@@ -15,8 +15,10 @@ template <class ExecSpace>
 class BondForcesTotal {
  public:
   using S = SystemState<ExecSpace>;
-  explicit BondForcesTotal(const S& s)
-      : length_("cntdem::bond::reference_length", s.n_bonds),
+  // mixed: the bond law in float (kernels/force_precision.hpp), chosen here once.
+  explicit BondForcesTotal(const S& s, bool mixed = false)
+      : mixed_(mixed),
+        length_("cntdem::bond::reference_length", s.n_bonds),
         frame_i_("cntdem::bond::reference_frame_i", s.n_bonds),
         frame_j_("cntdem::bond::reference_frame_j", s.n_bonds),
         force_j_("cntdem::bond::force_j", s.n_bonds),
@@ -50,6 +52,15 @@ class BondForcesTotal {
 
   // Loads and energies at the current state.
   void compute(const S& s) {
+    if (mixed_)
+      compute_in<float>(s, "cntdem::bond::parallel_bond_total_float");
+    else
+      compute_in<double>(s, "cntdem::bond::parallel_bond_total");
+  }
+
+  // The kernel with the bond law in scalar T (public: nvcc needs that for a lambda).
+  template <class T>
+  void compute_in(const S& s, const char* label) {
     auto x = s.x;
     auto q = s.q;
     auto ends = s.bond_ends;
@@ -60,7 +71,7 @@ class BondForcesTotal {
     auto energy = energy_;
     const PeriodicBox box = s.box;
     Kokkos::parallel_for(
-        "cntdem::bond::parallel_bond_total", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
+        label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
         KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
           const Vec3<double> xi{x(i, 0), x(i, 1), x(i, 2)};
@@ -71,7 +82,7 @@ class BondForcesTotal {
           ref.frame_i = {rfi(b, 0), rfi(b, 1), rfi(b, 2), rfi(b, 3)};
           ref.frame_j = {rfj(b, 0), rfj(b, 1), rfj(b, 2), rfj(b, 3)};
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
-          const BondResponse r = ParallelBondTotal::evaluate(xi, xj, Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)},
+          const BondResponse r = ParallelBondTotal::evaluate<T>(xi, xj, Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)},
                                                              Quat<double>{q(j, 0), q(j, 1), q(j, 2), q(j, 3)}, ref, st);
           // stored as force at the midpoint and moment about it, so the
           // gather's lever arms return exactly torque_j at j; at i they give
@@ -103,7 +114,10 @@ class BondForcesTotal {
     visit("reference_frame_j", frame_j_);
   }
 
+  bool mixed() const { return mixed_; }
+
  private:
+  bool mixed_;
   typename S::Scalar length_;
   typename S::Quat frame_i_, frame_j_;  // (w,x,y,z): bond frame in each end's body frame
   typename S::Vec force_j_, moment_j_, contact_;

@@ -5,6 +5,7 @@
 // stored vectors are first carried along with the contact frame (tilt of the
 // normal, mean spin about it), then incremented from the relative motion at
 // the contact during the last step.
+#include "force_precision.hpp"
 #include "vec3.hpp"
 
 namespace cntdem {
@@ -30,7 +31,13 @@ struct BondKinematics {
 };
 
 struct ParallelBondIncremental {
-  // Advances the bond memory by one step of length dt and returns it.
+  // Advances the bond memory by one step of length dt and returns it. T is the
+  // scalar of the spring law (kernels/force_precision.hpp): the frame transport
+  // of the stored vectors stays in double in every mode, because it multiplies
+  // the memory itself each step (a float rounding there, of ~1e-7 relative,
+  // would compound as (1 + 1e-7)^steps); only the increments -- stiffness times
+  // the relative motion at the contact -- are formed in T and added in double.
+  template <class T = double>
   KOKKOS_INLINE_FUNCTION static BondMemory update(const BondMemory& old, const BondKinematics& k,
                                                   const BondStiffness& s, double dt) {
     BondMemory m = old;
@@ -61,16 +68,19 @@ struct ParallelBondIncremental {
     // midpoint: all elements of a tube are identical spheres).
     const Vec3<double> xc = (k.xi + k.xj) * 0.5;
     const Vec3<double> vc = (k.vj + cross(k.wj, xc - k.xj)) - (k.vi + cross(k.wi, xc - k.xi));
-    const double dun = dot(vc, n) * dt;
-    const Vec3<double> dus = (vc - n * dot(vc, n)) * dt;
-    const Vec3<double> dth = (k.wj - k.wi) * dt;
-    const double dthn = dot(dth, n);
-    const Vec3<double> dths = dth - n * dthn;
+    // the spring law in T, from the relative motion computed in double
+    const Vec3<T> vct = vec_cast<T>(vc), nt = vec_cast<T>(n), dw = vec_cast<T>(k.wj - k.wi);
+    const T dtt = static_cast<T>(dt);
+    const T dun = dot(vct, nt) * dtt;
+    const Vec3<T> dus = (vct - nt * dot(vct, nt)) * dtt;
+    const Vec3<T> dth = dw * dtt;
+    const T dthn = dot(dth, nt);
+    const Vec3<T> dths = dth - nt * dthn;
 
-    m.normal_force -= s.kn_area * dun;
-    m.shear_force -= dus * s.ks_area;
-    m.twist_moment -= s.ks_polar * dthn;
-    m.bend_moment -= dths * s.kn_bend;
+    m.normal_force -= static_cast<double>(static_cast<T>(s.kn_area) * dun);
+    m.shear_force -= vec_cast<double>(dus * static_cast<T>(s.ks_area));
+    m.twist_moment -= static_cast<double>(static_cast<T>(s.ks_polar) * dthn);
+    m.bend_moment -= vec_cast<double>(dths * static_cast<T>(s.kn_bend));
     return m;
   }
 
@@ -80,10 +90,13 @@ struct ParallelBondIncremental {
   KOKKOS_INLINE_FUNCTION static Vec3<double> moment_on_j(const BondMemory& m) {
     return m.normal * m.twist_moment + m.bend_moment;
   }
-  // Elastic energy stored in the bond springs.
+  // Elastic energy stored in the bond springs (evaluated in T).
+  template <class T = double>
   KOKKOS_INLINE_FUNCTION static double energy(const BondMemory& m, const BondStiffness& s) {
-    return 0.5 * (m.normal_force * m.normal_force / s.kn_area + dot(m.shear_force, m.shear_force) / s.ks_area +
-                  m.twist_moment * m.twist_moment / s.ks_polar + dot(m.bend_moment, m.bend_moment) / s.kn_bend);
+    const T fn = static_cast<T>(m.normal_force), tw = static_cast<T>(m.twist_moment);
+    const Vec3<T> sf = vec_cast<T>(m.shear_force), bm = vec_cast<T>(m.bend_moment);
+    return static_cast<double>(T(0.5) * (fn * fn / static_cast<T>(s.kn_area) + dot(sf, sf) / static_cast<T>(s.ks_area) +
+                                         tw * tw / static_cast<T>(s.ks_polar) + dot(bm, bm) / static_cast<T>(s.kn_bend)));
   }
 };
 

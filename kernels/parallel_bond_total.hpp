@@ -15,6 +15,7 @@
 //  - E = 1/2 [kn A u1^2 + ks A (u2^2 + u3^2) + ks J th1^2 + kn Ib (th2^2 + th3^2)],
 //    which is the paper's k_n A du_n, k_s A du_s, k_s J dth_n, k_n I_b dth_s in
 //    small strain, and rigid rotations of the whole bond leave it unchanged.
+#include "force_precision.hpp"
 #include "parallel_bond.hpp"
 #include "vec3.hpp"
 
@@ -62,25 +63,35 @@ struct ParallelBondTotal {
 
   // Rotation vector theta = c(w, s) v of the unit quaternion (w, v), w >= 0,
   // s = |v|, with c = 2 atan2(s, w) / s and cp = (dc/ds) / s. Series below
-  // t = s/w = 0.02 (truncation < 1e-17; the closed form loses digits there).
-  KOKKOS_INLINE_FUNCTION static void log_coefficients(double w, double s2, double& c, double& cp) {
-    const double s = math::sqrt(s2);
-    if (s < 0.02 * w) {
-      const double t2 = s2 / (w * w);
-      c = (2.0 / w) * (1.0 + t2 * (-1.0 / 3 + t2 * (1.0 / 5 + t2 * (-1.0 / 7 + t2 * (1.0 / 9)))));
-      cp = (2.0 / (w * w * w)) * (-2.0 / 3 + t2 * (4.0 / 5 + t2 * (-6.0 / 7 + t2 * (8.0 / 9 - t2 * (10.0 / 11)))));
+  // t = s/w = 0.02 (truncation < 1e-17; the closed form loses digits there:
+  // in float its cp is off by ~u/t^2, but cp enters the torque only times
+  // s^2 ~ t^2, so the torque keeps ~u relative accuracy either way).
+  template <class T = double>
+  KOKKOS_INLINE_FUNCTION static void log_coefficients(T w, T s2, T& c, T& cp) {
+    const T s = math::sqrt(s2);
+    if (s < T(0.02) * w) {
+      const T t2 = s2 / (w * w);
+      c = (T(2.0) / w) * (T(1.0) + t2 * (T(-1.0 / 3) + t2 * (T(1.0 / 5) + t2 * (T(-1.0 / 7) + t2 * T(1.0 / 9)))));
+      cp = (T(2.0) / (w * w * w)) *
+           (T(-2.0 / 3) + t2 * (T(4.0 / 5) + t2 * (T(-6.0 / 7) + t2 * (T(8.0 / 9) - t2 * T(10.0 / 11)))));
     } else {
-      const double at = math::atan2(s, w);
-      c = 2.0 * at / s;
-      cp = 2.0 * (w * s / (w * w + s2) - at) / (s * s2);
+      const T at = math::atan2(s, w);
+      c = T(2.0) * at / s;
+      cp = T(2.0) * (w * s / (w * w + s2) - at) / (s * s2);
     }
   }
 
   // xj: end j's position as seen from end i (minimum image already applied).
+  // The geometry -- chord, end frames, their relative rotation, the mid frame
+  // and the strain u = Lambda_m^T d - L0 e1 -- is formed in double in every
+  // mode: u is a small difference of lengths ~L0 and rel a rotation close to
+  // identity, which float would resolve only to ~1e-7 L0 and ~1e-7 rad. The
+  // law (rotation vector, stiffnesses, the gradient's frame changes, the
+  // energy) runs in T from those values (kernels/force_precision.hpp).
+  template <class T = double>
   KOKKOS_INLINE_FUNCTION static BondResponse evaluate(const Vec3<double>& xi, const Vec3<double>& xj,
                                                       const Quat<double>& qi, const Quat<double>& qj,
                                                       const BondReference& ref, const BondStiffness& k) {
-    BondResponse out;
     const Vec3<double> d = xj - xi;
     const Quat<double> p = qi * ref.frame_i;
     Quat<double> r = qj * ref.frame_j;
@@ -89,40 +100,52 @@ struct ParallelBondTotal {
       r = {-r.w, -r.x, -r.y, -r.z};
       rel = {-rel.w, -rel.x, -rel.y, -rel.z};
     }
-
-    // --- bend and twist: theta = log(rel) -----------------------------------
-    const Vec3<double> v{rel.x, rel.y, rel.z};
-    const double w = rel.w, s2 = dot(v, v);
-    double c, cp;
-    log_coefficients(w, s2, c, cp);
-    const Vec3<double> th = v * c;
-    const Vec3<double> mom{k.ks_polar * th.x, k.kn_bend * th.y, k.kn_bend * th.z};  // dE/dtheta
-    // dE/dx for rel -> rel + 1/2 (0, x) rel, i.e. for a rotation x (bond-frame
-    // components) of end j relative to end i: (d theta / dx)^T mom
-    const Vec3<double> g_rel =
-        mom * (0.5 * c * w) + cross(v, mom) * (0.5 * c) + v * (dot(mom, v) * (1.0 / (w * w + s2) + 0.5 * cp * w));
-    const Vec3<double> t_rel = rotate(p, g_rel);  // lab frame
-
-    // --- stretch and shear in the mid frame m = (p + r) / |p + r| -----------
+    // stretch and shear in the mid frame m = (p + r) / |p + r|
     const Quat<double> m = normalized(Quat<double>{p.w + r.w, p.x + r.x, p.y + r.y, p.z + r.z});
     const Vec3<double> dm = rotate_inverse(m, d);
     const Vec3<double> u{dm.x - ref.length, dm.y, dm.z};
-    const Vec3<double> f{k.kn_area * u.x, k.ks_area * u.y, k.ks_area * u.z};  // dE/du
-    const Vec3<double> fm = rotate(m, f);                                      // dE/dx_j, lab
+    const Quat<double> e = r * conj(p);  // lab relative rotation, e.w = rel.w
+    return respond<T>(vec_cast<T>(d), quat_cast<T>(p), quat_cast<T>(rel), quat_cast<T>(m), quat_cast<T>(e), u, k);
+  }
+
+  // The law in T from the geometry of evaluate().
+  template <class T>
+  KOKKOS_INLINE_FUNCTION static BondResponse respond(const Vec3<T>& d, const Quat<T>& p, const Quat<T>& rel,
+                                                     const Quat<T>& m, const Quat<T>& e, const Vec3<double>& u_d,
+                                                     const BondStiffness& k) {
+    BondResponse out;
+    // --- bend and twist: theta = log(rel) -----------------------------------
+    const Vec3<T> v{rel.x, rel.y, rel.z};
+    const T w = rel.w, s2 = dot(v, v);
+    T c, cp;
+    log_coefficients<T>(w, s2, c, cp);
+    const Vec3<T> th = v * c;
+    const Vec3<T> mom{static_cast<T>(k.ks_polar) * th.x, static_cast<T>(k.kn_bend) * th.y,
+                      static_cast<T>(k.kn_bend) * th.z};  // dE/dtheta
+    // dE/dx for rel -> rel + 1/2 (0, x) rel, i.e. for a rotation x (bond-frame
+    // components) of end j relative to end i: (d theta / dx)^T mom
+    const Vec3<T> g_rel = mom * (T(0.5) * c * w) + cross(v, mom) * (T(0.5) * c) +
+                          v * (dot(mom, v) * (T(1.0) / (w * w + s2) + T(0.5) * cp * w));
+    const Vec3<T> t_rel = rotate(p, g_rel);  // lab frame
+
+    // --- stretch and shear ---------------------------------------------------
+    const Vec3<T> u = vec_cast<T>(u_d);
+    const Vec3<T> f{static_cast<T>(k.kn_area) * u.x, static_cast<T>(k.ks_area) * u.y,
+                    static_cast<T>(k.ks_area) * u.z};  // dE/du
+    const Vec3<T> fm = rotate(m, f);                   // dE/dx_j, lab
     // a rotation beta of the mid frame changes E by beta . (fm x d); the mid
     // frame turns by 1/2 (phi_i + phi_j) + 1/2 g x (phi_i - phi_j) with
     // g = vec(e) / (1 + e.w), e = r p^-1 (lab relative rotation, e.w = rel.w)
-    const Vec3<double> tau = cross(fm, d);
-    const Quat<double> e = r * conj(p);
-    const Vec3<double> g = Vec3<double>{e.x, e.y, e.z} * (1.0 / (1.0 + e.w));
-    const Vec3<double> tau_g = cross(tau, g);
+    const Vec3<T> tau = cross(fm, d);
+    const Vec3<T> g = Vec3<T>{e.x, e.y, e.z} * (T(1.0) / (T(1.0) + e.w));
+    const Vec3<T> tau_g = cross(tau, g);
 
-    out.strain = u;
-    out.rotation = th;
-    out.energy = 0.5 * (dot(u, f) + dot(th, mom));
-    out.force_j = -fm;
-    out.torque_i = t_rel - (tau + tau_g) * 0.5;
-    out.torque_j = -t_rel - (tau - tau_g) * 0.5;
+    out.strain = u_d;
+    out.rotation = vec_cast<double>(th);
+    out.energy = static_cast<double>(T(0.5) * (dot(u, f) + dot(th, mom)));
+    out.force_j = vec_cast<double>(-fm);
+    out.torque_i = vec_cast<double>(t_rel - (tau + tau_g) * T(0.5));
+    out.torque_j = vec_cast<double>(-t_rel - (tau - tau_g) * T(0.5));
     return out;
   }
 };

@@ -11,55 +11,59 @@
 
 namespace cntdem {
 
-template <class MemSpace>
-struct VdwEq2Tabulated {
-  double four_eps = 0;  // 4 eps', eV
-  double A = 0, B = 0;
-  double r = 0;         // tube radius, A
+// T: the scalar the law is evaluated in (kernels/force_precision.hpp); the table is stored in T.
+template <class MemSpace, class T>
+struct VdwEq2TabulatedT {
+  T four_eps = 0;  // 4 eps', eV
+  T A = 0, B = 0;
+  T r = 0;         // tube radius, A
   double cutoff = 0, cutoff2 = 0;
-  double D_switch = 0;  // = the table's lower end
-  double inv_h = 0;     // 1 / grid spacing in D
+  T D_switch = 0;  // = the table's lower end
+  T inv_h = 0;     // 1 / grid spacing in D
   int intervals = 0;
-  double V_sw = 0, dV_sw = 0, d2V_sw = 0;
+  T V_sw = 0, dV_sw = 0, d2V_sw = 0;
   // per interval: rho_rep cubic (a, b, c, d), then rho_att cubic, in s in [0, 1]
-  Kokkos::View<const double* [8], MemSpace> coef;
+  Kokkos::View<const T* [8], MemSpace> coef;
 
-  KOKKOS_INLINE_FUNCTION void energy(double D, double& V, double& dV) const {
+  KOKKOS_INLINE_FUNCTION void energy(T D, T& V, T& dV) const {
     if (D < D_switch) {
-      const double h = D - D_switch;
-      V = V_sw + dV_sw * h + 0.5 * d2V_sw * h * h;
+      const T h = D - D_switch;
+      V = V_sw + dV_sw * h + T(0.5) * d2V_sw * h * h;
       dV = dV_sw + d2V_sw * h;
       return;
     }
-    const double u = (D - D_switch) * inv_h;
+    const T u = (D - D_switch) * inv_h;
     int k = static_cast<int>(u);
     k = k >= intervals ? intervals - 1 : k;  // D at the cutoff lands on the last interval's end
-    const double s = u - k;
-    const double rr = coef(k, 0) + s * (coef(k, 1) + s * (coef(k, 2) + s * coef(k, 3)));
-    const double dr = (coef(k, 1) + s * (2.0 * coef(k, 2) + 3.0 * s * coef(k, 3))) * inv_h;
-    const double ra = coef(k, 4) + s * (coef(k, 5) + s * (coef(k, 6) + s * coef(k, 7)));
-    const double da = (coef(k, 5) + s * (2.0 * coef(k, 6) + 3.0 * s * coef(k, 7))) * inv_h;
-    const double d35 = 1.0 / (D * D * D * math::sqrt(D));  // D^-3.5
-    const double d95 = d35 / (D * D * D * D * D * D);       // D^-9.5
-    const double inv_D = 1.0 / D;
+    const T s = u - k;
+    const T rr = coef(k, 0) + s * (coef(k, 1) + s * (coef(k, 2) + s * coef(k, 3)));
+    const T dr = (coef(k, 1) + s * (T(2.0) * coef(k, 2) + T(3.0) * s * coef(k, 3))) * inv_h;
+    const T ra = coef(k, 4) + s * (coef(k, 5) + s * (coef(k, 6) + s * coef(k, 7)));
+    const T da = (coef(k, 5) + s * (T(2.0) * coef(k, 6) + T(3.0) * s * coef(k, 7))) * inv_h;
+    const T d35 = T(1.0) / (D * D * D * math::sqrt(D));  // D^-3.5
+    const T d95 = d35 / (D * D * D * D * D * D);          // D^-9.5
+    const T inv_D = T(1.0) / D;
     V = four_eps * (A * d95 * rr - B * d35 * ra);
-    dV = four_eps * (A * d95 * (dr - 9.5 * rr * inv_D) - B * d35 * (da - 3.5 * ra * inv_D));
+    dV = four_eps * (A * d95 * (dr - T(9.5) * rr * inv_D) - B * d35 * (da - T(3.5) * ra * inv_D));
   }
 
   // Centre distance L: energy and dV/dL.
-  KOKKOS_INLINE_FUNCTION void energy_at(double L, double& V, double& dVdL) const {
-    double dV;
-    energy(L / r - 2.0, V, dV);
+  KOKKOS_INLINE_FUNCTION void energy_at(T L, T& V, T& dVdL) const {
+    T dV;
+    energy(L / r - T(2.0), V, dV);
     dVdL = dV / r;
   }
 
   // Pair at squared distance r2 (< cutoff2): energy and g with force on i = g (x_i - x_j).
-  KOKKOS_INLINE_FUNCTION void pair(double r2, double& V, double& g) const {
-    const double L = math::sqrt(r2);
-    double dVdL;
+  KOKKOS_INLINE_FUNCTION void pair(T r2, T& V, T& g) const {
+    const T L = math::sqrt(r2);
+    T dVdL;
     energy_at(L, V, dVdL);
-    g = L > 1e-12 ? -dVdL / L : 0.0;
+    g = L > T(1e-12) ? -dVdL / L : T(0.0);
   }
 };
+
+template <class MemSpace>
+using VdwEq2Tabulated = VdwEq2TabulatedT<MemSpace, double>;
 
 }  // namespace cntdem

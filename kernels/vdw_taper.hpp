@@ -9,6 +9,17 @@
 
 namespace cntdem {
 
+// The switch applied to (V, dV/dL) at the taper coordinate x = (L - L_on) / (L_c - L_on) in
+// (0, 1); T is the scalar it is evaluated in (kernels/force_precision.hpp).
+template <class T>
+KOKKOS_INLINE_FUNCTION void apply_taper(const T x, const T inv_width, T& V, T& dVdL) {
+  const T x2 = x * x, omx = T(1.0) - x;
+  const T S = T(1.0) - x2 * x * (T(10.0) - T(15.0) * x + T(6.0) * x2);
+  const T dS = T(-30.0) * x2 * omx * omx * inv_width;
+  dVdL = dVdL * S + V * dS;
+  V *= S;
+}
+
 template <class Law>
 struct VdwTapered {
   Law law;
@@ -17,14 +28,7 @@ struct VdwTapered {
 
   KOKKOS_INLINE_FUNCTION void energy_at(double L, double& V, double& dVdL) const {
     law.energy_at(L, V, dVdL);
-    if (L > L_on) {
-      const double x = (L - L_on) * inv_width;
-      const double x2 = x * x, omx = 1.0 - x;
-      const double S = 1.0 - x2 * x * (10.0 - 15.0 * x + 6.0 * x2);
-      const double dS = -30.0 * x2 * omx * omx * inv_width;
-      dVdL = dVdL * S + V * dS;
-      V *= S;
-    }
+    if (L > L_on) apply_taper((L - L_on) * inv_width, inv_width, V, dVdL);
   }
 
   KOKKOS_INLINE_FUNCTION void pair(double r2, double& V, double& g) const {

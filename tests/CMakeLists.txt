@@ -15,7 +15,7 @@ endforeach()
 # `make kokkos_tests` builds them all (the CUDA build's CI set).
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
-        reference actions vibration bond_total integrators stability backend_parity)
+        reference actions vibration bond_total integrators stability backend_parity precision)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")

@@ -19,7 +19,7 @@ PAPER_CELL = 5.06 / 2  # A, the paper preset's length per translational cell
 ARMCHAIR_CELL = math.sqrt(3.0) * 1.42
 
 EFFECT_OF_SECTION = {"bonds": "bonds", "vdw": "vdw"}
-TABLES = ["scene", "bonds", "vdw", "damping", "time"]
+TABLES = ["scene", "bonds", "vdw", "damping", "time", "precision"]
 
 
 def spacing(tube, cells):

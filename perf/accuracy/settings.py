@@ -35,7 +35,7 @@ SETTINGS = [
     ("cells-4",           "coarse-graining",    "4 cells/element", {"tube.cells_per_element": 4},               True,  True),
     ("cells-8",           "coarse-graining",    "8 cells/element", {"tube.cells_per_element": 8},               False, False),
     ("fire",              "relaxation",         "FIRE",            {"relax.method": "fire"},                    False, True),
-    ("precision-mixed",   "precision",          "mixed",           {"cli": ["--precision", "mixed"]},           False, True),
+    ("precision-mixed",   "precision",          "mixed",           {"precision.forces": "mixed"},               True,  True),
 ]
 
 # The most accurate value of each knob, combined: the reference every error

@@ -26,7 +26,8 @@ class ForceStage {
 template <class ExecSpace>
 class BondStage final : public ForceStage<ExecSpace> {
  public:
-  explicit BondStage(const SystemState<ExecSpace>& s) : bonds_(s) {}
+  // mixed: the spring law in float ([precision] forces = "mixed")
+  BondStage(const SystemState<ExecSpace>& s, bool mixed) : bonds_(s, mixed) {}
   std::string label() const override { return "bonds"; }
   void compute(const SystemState<ExecSpace>& s, double dt, KernelTimers& timers) override {
     timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, dt); });

@@ -158,6 +158,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["dt_ps"] = sim.dt();
   rec["dt_critical_ps"] = critical_time_step(host, scene);
   rec["pipeline"] = sim.pipeline();
+  rec["force_precision"] = scene.precision.forces;  // [precision] forces: double | mixed
   record_box_and_generator(rec, scene, host);
   rec["status"] = "running";
 

@@ -21,6 +21,7 @@
 #include "observables.hpp"
 #include "run/force_stages.hpp"
 #include "run/kernel_timers.hpp"
+#include "run/precision_policy.hpp"
 #include "run/total_bond_stage.hpp"
 #include "scene/scene.hpp"
 #include "stability_guard.hpp"
@@ -115,11 +116,12 @@ class Simulation {
   Simulation(const Scene& scene, const HostSystem& host)
       : scene_(scene), host_(host), dt_(choose_time_step(scene, host)) {
     upload();
+    const bool mixed = scene.precision.forces == "mixed";
     if (scene.has("bonds") && s_.n_bonds > 0) {
       if (scene.bonds.formulation == "total")
-        stages_.push_back(std::make_unique<TotalBondStage<ExecSpace>>(s_));
+        stages_.push_back(std::make_unique<TotalBondStage<ExecSpace>>(s_, mixed));
       else
-        stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_));
+        stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_, mixed));
     }
     velocity_verlet_ = scene.time.integrator == "velocity_verlet";
     if (scene.has("vdw")) {
@@ -136,6 +138,7 @@ class Simulation {
       spacing = std::min(spacing, p.spacing);
       dt_undamped_ = std::min(dt_undamped_, p.dt_critical);
     }
+    check_mixed_precision(scene, host, dt_, dt_undamped_);  // refuses what float laws cannot resolve
     torque_scale_ = 1.0 / rmin;
     guard_speed_ = spacing / dt_undamped_;
     guard_spin_ = 1.0 / dt_undamped_;

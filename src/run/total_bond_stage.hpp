@@ -9,7 +9,8 @@ namespace cntdem {
 template <class ExecSpace>
 class TotalBondStage final : public ForceStage<ExecSpace> {
  public:
-  explicit TotalBondStage(const SystemState<ExecSpace>& s) : bonds_(s) {}
+  // mixed: the bond law in float ([precision] forces = "mixed")
+  TotalBondStage(const SystemState<ExecSpace>& s, bool mixed) : bonds_(s, mixed) {}
   std::string label() const override { return "bonds"; }
   // Nothing is integrated: the increment time is not needed.
   void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {

@@ -7,6 +7,7 @@
 #include "params/tube_params.hpp"
 #include "params/vdw_eq2_table.hpp"
 #include "vdw_law.hpp"
+#include "vdw_law_float.hpp"
 #include "vdw_tabulated.hpp"
 #include "vdw_taper.hpp"
 
@@ -54,6 +55,47 @@ VdwEq2Tabulated<MemSpace> make_vdw_eq2_law(const TubeParams& p, double core_swit
   law.coef = coef;
   vdw_eq2_table_energy(p, t, core_switch_D, law.V_sw, law.dV_sw, law.d2V_sw);
   return law;
+}
+
+// The float evaluator of [precision] forces = "mixed" (kernels/vdw_law_float.hpp): the
+// same law, its constants and table rounded to float once. width: the taper's, 0 = hard cut.
+template <class MemSpace>
+VdwLawFloat<MemSpace> make_vdw_law_float(const TubeParams& p, double core_switch_D, bool eq2, double width) {
+  VdwLawFloat<MemSpace> f;
+  f.cutoff = p.cutoff;
+  f.cutoff2 = p.cutoff * p.cutoff;
+  f.r = p.tube_radius;
+  f.eq1 = make_vdw_law(p, core_switch_D).in<float>();
+  f.use_eq2 = eq2;
+  if (eq2) {
+    const VdwEq2Tabulated<MemSpace> d = make_vdw_eq2_law<MemSpace>(p, core_switch_D);
+    auto& o = f.eq2;
+    o.four_eps = static_cast<float>(d.four_eps);
+    o.A = static_cast<float>(d.A);
+    o.B = static_cast<float>(d.B);
+    o.r = static_cast<float>(d.r);
+    o.cutoff = d.cutoff;
+    o.cutoff2 = d.cutoff2;
+    o.D_switch = static_cast<float>(d.D_switch);
+    o.inv_h = static_cast<float>(d.inv_h);
+    o.intervals = d.intervals;
+    o.V_sw = static_cast<float>(d.V_sw);
+    o.dV_sw = static_cast<float>(d.dV_sw);
+    o.d2V_sw = static_cast<float>(d.d2V_sw);
+    auto hd = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), d.coef);
+    Kokkos::View<float* [8], MemSpace> coef("cntdem::vdw::eq2_table_float", d.intervals);
+    auto h = Kokkos::create_mirror_view(coef);
+    for (int k = 0; k < d.intervals; ++k)
+      for (int c = 0; c < 8; ++c) h(k, c) = static_cast<float>(hd(k, c));
+    Kokkos::deep_copy(coef, h);
+    o.coef = coef;
+  }
+  f.tapered = width > 0;
+  if (f.tapered) {
+    f.L_on = p.cutoff - width;
+    f.inv_width = 1.0 / width;
+  }
+  return f;
 }
 
 // The law with a C2 taper over the last `width` of its cutoff.

@@ -99,6 +99,11 @@ std::unique_ptr<VdwPairs<ExecSpace>> make_vdw_pairs(const SystemState<ExecSpace>
                                                     const TubeParams& p, NeighborParams& np) {
   using mem = typename ExecSpace::memory_space;
   const bool tapered = sc.vdw.cutoff == "tapered";
+  if (sc.precision.forces == "mixed")  // one float evaluator for every law (kernels/vdw_law_float.hpp)
+    return make_vdw_rule(s, sc,
+                         make_vdw_law_float<mem>(p, sc.vdw.core_switch_D, sc.vdw.energy == "eq2",
+                                                 tapered ? vdw_taper_width(sc, p) : 0.0),
+                         np, p.spacing);
   if (sc.vdw.energy == "eq2") {
     const auto law = make_vdw_eq2_law<mem>(p, sc.vdw.core_switch_D);
     if (tapered) return make_vdw_rule(s, sc, make_tapered(law, p.cutoff, vdw_taper_width(sc, p)), np, p.spacing);

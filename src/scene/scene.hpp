@@ -113,6 +113,10 @@ struct Scene {
     double exclusion = 0;        // A of chain arc; 0 = default (2 x cutoff)
     double core_switch_D = 0.25; // D below which the law continues quadratically
   } vdw;
+  // [precision]: the scalar of the force laws (kernels/force_precision.hpp).
+  struct Precision {
+    std::string forces = "double";  // double (paper baseline) | mixed (laws in float, state and sums double)
+  } precision;
   struct Damping {
     double local_alpha = 0.7;    // PFC default
     double viscous_rate = 0;     // 1/ps

@@ -376,6 +376,18 @@ void read_vdw_accuracy(Reader& r, Scene& sc) {
   sc.vdw.taper_width = r.quantity("taper_width", Dimension::Length, 0, 0.1, 1000, "A");
 }
 
+// [precision]: the scalar the force laws are evaluated in. "single" (float state too) is
+// refused by name: float positions resolve ~6e-8 of their magnitude, 6e-6 A at 100 A, while
+// a step moves an element by ~1e-5 A or less, so the motion itself would be rounded away.
+void read_precision(Reader& r, Scene& sc) {
+  const toml::node* n = r.get("forces");
+  if (n && n->is_string() && *n->value<std::string>() == "single")
+    r.fail("forces", "\"single\" is not offered (float positions cannot resolve one step's motion, ~1e-5 A, at "
+                     "coordinates of ~100 A); allowed: double, mixed (force laws in float, state and sums in double)");
+  sc.precision.forces = r.str("forces", "double", {"double", "mixed"});
+  r.finish();
+}
+
 // ---- [box], [generator] and --set overrides ---------------------------------
 
 void read_box(Reader& root, Scene& sc) {
@@ -577,6 +589,10 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     sc.vdw.exclusion = r.quantity("exclusion", Dimension::Length, 0, 0, 1e6, "A");
     sc.vdw.core_switch_D = r.number("core_switch_D", sc.vdw.core_switch_D, 0.05, 0.34);
     r.finish();
+  }
+  if (const toml::table* t = section("precision", nullptr)) {
+    Reader r(*t, source, "precision");
+    read_precision(r, sc);
   }
   if (const toml::table* t = section("damping", nullptr)) {
     Reader r(*t, source, "damping");
