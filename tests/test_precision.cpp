@@ -452,7 +452,7 @@ TEST(MixedPrecisionRefusal, RelaxationToleranceBelowTheFloatFloor) {
   const std::string e = refusal(scene(0.5 * floor, "mixed"));
   EXPECT_NE(e.find("relax.toml"), std::string::npos) << e;
   EXPECT_NE(e.find("'stage[0].until_max_force'"), std::string::npos) << e;
-  EXPECT_NE(e.find("below what float force laws resolve"), std::string::npos) << e;
+  EXPECT_NE(e.find("below what the float force laws of [precision] forces = \"mixed\" resolve"), std::string::npos) << e;
   EXPECT_EQ(refusal(scene(2 * floor, "mixed")), "");
   EXPECT_EQ(refusal(scene(0.5 * floor, "double")), "");
   // through the Simulation, as `cntdem run` meets it
