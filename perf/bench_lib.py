@@ -56,7 +56,7 @@ def gpu_name():
 
 # Overrides that turn off everything but the physics: a benchmark times the
 # step loop, not the file system.
-QUIET_OUTPUT = ["output.h5md=false", "output.lammps_dump=false", "output.plots=false"]
+QUIET_OUTPUT = ["output.h5md=false", "output.lammps_dump=false", "output.plots=false", "output.checkpoint=false"]
 
 
 def run(bin_path, scene, out_dir, backend, threads=None, overrides=(), timeout=3600):
