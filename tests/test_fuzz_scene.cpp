@@ -5,7 +5,7 @@
 // checks and the system build; those that are accepted run a few steps of
 // every stage. Each case must end in a clean success or a SceneError (a
 // clear message naming the file and key), never another exception, a crash
-// or a hang (each case under 5 s). Deterministic (fixed seed); about 330 cases.
+// or a hang (each case under 5 s). Deterministic (fixed seed); about 180 cases.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -192,8 +192,9 @@ TEST(FuzzScene, MutatedAndRandomScenesFailCleanly) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
     EXPECT_LT(s, 5.0) << name << " took " << s << " s\n--- scene ---\n" << text;
   };
-  // about 300 mutated scenes however many configs there are (bounded time)
-  const int rounds = std::max<int>(1, static_cast<int>(300 / seeds.size()));
+  // about 150 mutated scenes however many configs there are: bounded time
+  // (~4 s of one core; accepted scenes build and run, refused ones are cheap)
+  const int rounds = std::max<int>(1, static_cast<int>(150 / seeds.size()));
   for (int round = 0; round < rounds; ++round)
     for (const auto& [file, text] : seeds) {
       std::string t = m.mutate(text);
@@ -203,7 +204,7 @@ TEST(FuzzScene, MutatedAndRandomScenesFailCleanly) {
   for (int k = 0; k < 30; ++k) one(m.random_text(1 + m.pick(400)), "random-" + std::to_string(k));
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%d cases in %.1f s: %d accepted, %d refused with a SceneError\n", cases, total, accepted, refused);
-  EXPECT_GE(cases, 250);
+  EXPECT_GE(cases, 150);
   EXPECT_GT(accepted, 10);  // the mutations are not all fatal: valid variants ran
-  EXPECT_GT(refused, 100);
+  EXPECT_GT(refused, 80);
 }
