@@ -21,12 +21,20 @@ import json, re, sys
 result, case, title, criterion, target, filt, rc, log = sys.argv[1:]
 lines = open(log, errors="replace").read().splitlines()
 gtest = re.compile(r"^\[(=+|-+|\s*(RUN|OK|PASSED|FAILED|SKIPPED)\s*)\]")
-numbers = []
+tagged = re.compile(r"^\[ (\w+) \] (.*)$")  # a line a test prints per backend: "[ Serial ] ..."
+numbers, backends = [], {}
 for l in lines:
     l = l.strip()
-    if l and not gtest.match(l) and not l.startswith(("Note:", "Kokkos", "OMP", "Running main")) and "Failure" not in l \
-            and l not in numbers:
-        numbers.append(l)
+    if not l or gtest.match(l) or l.startswith(("Note:", "Kokkos", "OMP", "Running main")) or "Failure" in l:
+        continue
+    m = tagged.match(l)
+    text = m.group(2) if m else l
+    if text not in numbers:
+        numbers.append(text)
+    if m:
+        backends.setdefault(text, []).append(m.group(1))
+# the same numbers on every backend are listed once, with the backends that gave them
+numbers = [f"{t} [{', '.join(backends[t])}]" if t in backends else t for t in numbers]
 passed = int(re.search(r"\[  PASSED  \] (\d+)", "\n".join(lines)).group(1)) if "[  PASSED  ]" in "\n".join(lines) else 0
 failed = sorted({l[13:].split(" ")[0] for l in lines if l.startswith("[  FAILED  ] ") and "listed below" not in l})
 res = f"{passed} tests passed" + (f", FAILED: {', '.join(failed)}" if rc != "0" else "") + ("; " + "; ".join(numbers) if numbers else "")
