@@ -22,7 +22,7 @@ namespace cntdem {
 
 template <class ExecSpace>
 struct StabilityGuard {
-  using Steps = Kokkos::View<long*, typename ExecSpace::memory_space>;
+  using Steps = Kokkos::View<long*, DeviceOf<ExecSpace>>;
   Steps tripped;       // per element: the step at which it tripped, -1 = never
   double v2_max = 0;   // squared speed limit, (A/ps)^2
   double w2_max = 0;   // squared spin limit, (rad/ps)^2

@@ -11,10 +11,16 @@ namespace cntdem {
 // constraint or drive, not integrated from forces).
 enum DofBits : int { kDofX = 1, kDofY = 2, kDofZ = 4, kDofRx = 8, kDofRy = 16, kDofRz = 32, kDofAll = 63 };
 
+// Where a backend's Views live *and run*: their allocation, fills and copies
+// execute on ExecSpace. With the memory space alone, a Serial run's Views
+// would belong to the host's default space (OpenMP) and wake its threads.
+template <class ExecSpace>
+using DeviceOf = Kokkos::Device<ExecSpace, typename ExecSpace::memory_space>;
+
 template <class ExecSpace>
 struct SystemState {
   using exec_space = ExecSpace;
-  using mem_space = typename ExecSpace::memory_space;
+  using mem_space = DeviceOf<ExecSpace>;
   using Vec = Kokkos::View<double* [3], mem_space>;
   using Quat = Kokkos::View<double* [4], mem_space>;
   using Scalar = Kokkos::View<double*, mem_space>;

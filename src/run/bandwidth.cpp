@@ -36,7 +36,7 @@ long mismatches(const V& b, const V& a) {
 
 template <class ExecSpace>
 nlohmann::json copy_bandwidth(const std::string& backend, std::size_t n, int reps) {
-  using V = Kokkos::View<double*, typename ExecSpace::memory_space>;
+  using V = Kokkos::View<double*, Kokkos::Device<ExecSpace, typename ExecSpace::memory_space>>;
   V a(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("cntdem::bandwidth::a")), n);
   V b(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("cntdem::bandwidth::b")), n);
   fill<ExecSpace>(a);

@@ -86,7 +86,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
     nlist_.set_build_count(build_count_(0));
   }
   const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
-  Kokkos::View<int*, typename ExecSpace::memory_space> contact_count() const { return pairs_->contact_count(); }
+  Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const { return pairs_->contact_count(); }
 
  private:
   std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach

@@ -36,7 +36,7 @@ class VdwPairs {
   virtual double energy() const = 0;
   virtual void check() const = 0;
   // per element: pairs (nearest) or active terms (multi) it observes; > 0 = in vdW contact
-  virtual Kokkos::View<int*, typename ExecSpace::memory_space> contact_count() const = 0;
+  virtual Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const = 0;
 };
 
 template <class ExecSpace, class Law>
@@ -49,7 +49,7 @@ class VdwNearestPairs final : public VdwPairs<ExecSpace> {
   }
   double energy() const override { return rule_.energy(); }
   void check() const override { rule_.check_overflow(); }
-  Kokkos::View<int*, typename ExecSpace::memory_space> contact_count() const override { return rule_.choice_count(); }
+  Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const override { return rule_.choice_count(); }
 
  private:
   VdwNearest<ExecSpace, Law> rule_;
@@ -65,7 +65,7 @@ class VdwMultiPairs final : public VdwPairs<ExecSpace> {
   }
   double energy() const override { return rule_.energy(); }
   void check() const override { rule_.check_overflow(); }
-  Kokkos::View<int*, typename ExecSpace::memory_space> contact_count() const override { return rule_.contact_count(); }
+  Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const override { return rule_.contact_count(); }
 
  private:
   VdwMulti<ExecSpace, Law> rule_;
@@ -97,7 +97,7 @@ std::unique_ptr<VdwPairs<ExecSpace>> make_vdw_rule(const SystemState<ExecSpace>&
 template <class ExecSpace>
 std::unique_ptr<VdwPairs<ExecSpace>> make_vdw_pairs(const SystemState<ExecSpace>& s, const Scene& sc,
                                                     const TubeParams& p, NeighborParams& np) {
-  using mem = typename ExecSpace::memory_space;
+  using mem = DeviceOf<ExecSpace>;
   const bool tapered = sc.vdw.cutoff == "tapered";
   if (sc.precision.forces == "mixed")  // one float evaluator for every law (kernels/vdw_law_float.hpp)
     return make_vdw_rule(s, sc,
