@@ -116,38 +116,7 @@ class Simulation {
  public:
   using S = SystemState<ExecSpace>;
 
-  Simulation(const Scene& scene, const HostSystem& host)
-      : scene_(scene), host_(host), dt_(choose_time_step(scene, host)) {
-    upload();
-    const bool mixed = scene.precision.forces == "mixed";
-    if (scene.has("bonds") && s_.n_bonds > 0) {
-      if (scene.bonds.formulation == "total")
-        stages_.push_back(std::make_unique<TotalBondStage<ExecSpace>>(s_, mixed));
-      else
-        stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_, mixed));
-    }
-    velocity_verlet_ = scene.time.integrator == "velocity_verlet";
-    if (scene.has("vdw")) {
-      const TubeParams& p = host.types.at(0);
-      auto v = std::make_unique<VdwStage<ExecSpace>>(s_, scene, p, vdw_neighbor_params(scene, p));
-      vdw_ = v.get();
-      stages_.push_back(std::move(v));
-    }
-    set_damping(-1, -1);
-    double rmin = 1e300, spacing = 1e300;
-    dt_undamped_ = 1e300;
-    for (const auto& p : host.types) {
-      rmin = std::min(rmin, p.radius);
-      spacing = std::min(spacing, p.spacing);
-      dt_undamped_ = std::min(dt_undamped_, p.dt_critical);
-    }
-    check_mixed_precision(scene, host, dt_, dt_undamped_);  // refuses what float laws cannot resolve
-    torque_scale_ = 1.0 / rmin;
-    guard_speed_ = spacing / dt_undamped_;
-    guard_spin_ = 1.0 / dt_undamped_;
-    guard_ = StabilityGuard<ExecSpace>(s_.n, guard_speed_, guard_spin_);
-    register_state();
-  }
+  Simulation(const Scene& scene, const HostSystem& host);
 
   double dt() const { return dt_; }
   long step_count() const { return step_; }
@@ -173,56 +142,7 @@ class Simulation {
 
   // Enter a protocol stage: drop the previous stage's constraints, set up its
   // loads and drives.
-  void begin_stage(const StageSpec& st) {
-    note_stage_entry(st);
-    stage_ = &st;
-    set_damping(st.local_alpha, st.viscous_rate);
-    fire_active_ = st.method == "fire";
-    if (fire_active_) {
-      // FIRE steers the velocities itself: no damping, and a fresh controller
-      // (steps in units of the undamped critical step)
-      damping_ = Damping{};
-      damped_ = false;
-      FireParams fp;
-      fp.dt_max = st.fire.dt_max;
-      fp.dt_start = st.fire.dt_start > 0 ? st.fire.dt_start : std::min(dt_ / dt_undamped_, fp.dt_max);
-      fp.dt_min = std::min(st.fire.dt_min, fp.dt_start);
-      fp.alpha_start = st.fire.alpha_start;
-      fp.f_alpha = st.fire.f_alpha;
-      fp.f_inc = st.fire.f_inc;
-      fp.f_dec = st.fire.f_dec;
-      fp.n_delay = st.fire.n_delay;
-      fire_ = FireController(fp, dt_undamped_);
-    }
-    stage_start_ = step_;
-    clear_dof_mask(s_);
-    actions_.clear();
-    drives_.clear();
-    for (const auto& a : st.actions) {
-      if (a.type == "bend_loop") {
-        drives_.push_back(make_bend_loop_drive(a));
-        continue;
-      }
-      const GroupSpec* g = scene_.group(a.group);
-      GroupAction ga;
-      ga.first = host_.tubes.at(g->tube).first + g->first;
-      ga.count = g->last - g->first + 1;
-      ga.value = {a.value[0], a.value[1], a.value[2]};
-      if (a.type == "fix") {
-        ga.kind = ActionKind::Fix;
-        ga.fix_mask = a.dofs == "all" ? kDofAll : a.dofs == "translation" ? (kDofX | kDofY | kDofZ) : (kDofRx | kDofRy | kDofRz);
-      } else if (a.type == "velocity") {
-        ga.kind = ActionKind::Velocity;
-      } else if (a.type == "angular_velocity") {
-        ga.kind = ActionKind::AngularVelocity;
-      } else if (a.type == "force") {
-        ga.kind = ActionKind::Force;
-      } else {
-        ga.kind = ActionKind::Moment;
-      }
-      actions_.push_back({ga, a.ramp});
-    }
-  }
+  void begin_stage(const StageSpec& st);
 
   // Forces at the current positions; kept separate from the update so that
   // thermo and frames see x(t) and F(t) together.
@@ -230,158 +150,33 @@ class Simulation {
   // in the state times the step that moved it), so forces are computed at most
   // once per step. After a velocity Verlet drift this also closes the step
   // with the second half kick, so velocities are at full steps from here on.
-  void compute_forces() {
-    if (forces_step_ == step_) return;
-    forces_step_ = step_;
-    timers_.time("clear_forces", [&] { clear_forces(s_); });
-    for (auto& st : stages_) {
-      st->compute(s_, last_move_dt_, timers_);
-      after_effect(st->label());
-    }
-    if (stage_) {
-      const double frac = stage_progress(1);
-      for (const auto& action : actions_)  // (lambdas capture no structured bindings before C++20)
-        timers_.time("actions::group", [&] { apply_group_action(s_, action.first, ramp_factor(action.second, frac)); });
-      after_effect("actions");
-    }
-    if (pending_close_) {
-      pending_close_ = false;
-      guard_.step = step_;
-      if (damped_)
-        timers_.time("integrate::velocity_verlet_damped",
-                     [&] { velocity_verlet_close<ExecSpace, true>(s_, dt_, damping_, guard_); });
-      else
-        timers_.time("integrate::velocity_verlet",
-                     [&] { velocity_verlet_close<ExecSpace, false>(s_, dt_, damping_, guard_); });
-      after_effect("integration");
-    }
-  }
+  void compute_forces();
 
   // Drives, then the position update; advances the clock.
-  void advance() {
-    if (stage_) {
-      const double lam = smooth_ramp(stage_progress(1));
-      for (const auto& d : drives_) timers_.time("actions::bend_loop", [&] { d.apply(s_, lam, dt_); });
-      if (!drives_.empty()) after_effect("actions");
-    }
-    guard_.step = step_;
-    if (fire_active_) {
-      FireSums sums;
-      timers_.time("fire::power", [&] { sums = fire_sums(s_); });
-      const FireController::Decision d = fire_.decide(sums);
-      timers_.time("fire::step", [&] { fire_step(s_, d, guard_); });
-      last_move_dt_ = d.dt;
-    } else if (velocity_verlet_) {
-      if (damped_)
-        timers_.time("integrate::velocity_verlet_damped",
-                     [&] { velocity_verlet_open<ExecSpace, true>(s_, dt_, damping_, guard_); });
-      else
-        timers_.time("integrate::velocity_verlet",
-                     [&] { velocity_verlet_open<ExecSpace, false>(s_, dt_, damping_, guard_); });
-      pending_close_ = true;
-      last_move_dt_ = dt_;
-    } else {
-      if (damped_)
-        timers_.time("integrate::leapfrog_damped", [&] { leapfrog_step<ExecSpace, true>(s_, dt_, damping_, guard_); });
-      else
-        timers_.time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s_, dt_, damping_, guard_); });
-      last_move_dt_ = dt_;
-    }
-    after_effect("integration");
-    ++step_;
-    time_ = step_ * dt_;  // no accumulated round-off
-  }
+  void advance();
 
   void step() {
     compute_forces();
     advance();
   }
 
-  Thermo thermo() {
-    Thermo t;
-    t.step = step_;
-    t.time = time_;
-    for (const auto& st : stages_) {
-      if (st->label() == "bonds") t.bond_energy = st->energy();
-      if (st->label() == "vdw") t.vdw_energy = st->energy();
-    }
-    t.obs = measure(s_);
-    t.torque_scale = torque_scale_;
-    return t;
-  }
+  Thermo thermo();
 
   // Throws InstabilityError when an element outruns the stability guard,
   // NonFiniteError naming the first bad element when the state is not finite.
-  void check_health() {
-    check_stability();
-    const int bad = first_non_finite(s_);
-    if (bad >= 0)
-      throw NonFiniteError(bad, step_,
-                           "non-finite state at step " + std::to_string(step_) + ", element " + std::to_string(bad) +
-                               " (tube " + std::to_string(host_.tube[bad]) + ", index " + std::to_string(host_.index[bad]) +
-                               "); effects in the pipeline: " + join(pipeline()));
-    if (vdw_) vdw_->check();
-  }
+  void check_health();
 
-  HostState download() const {
-    HostState h;
-    h.x = copy_vec(s_.x, 3);
-    h.v = copy_vec(s_.v, 3);
-    h.omega = copy_vec(s_.omega, 3);
-    h.force = copy_vec(s_.force, 3);
-    h.torque = copy_vec(s_.torque, 3);
-    auto qm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.q);
-    h.q.resize(4 * s_.n);
-    for (int i = 0; i < s_.n; ++i)
-      for (int c = 0; c < 4; ++c) h.q[4 * i + c] = qm(i, c);
-    if (vdw_) {
-      auto cm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), vdw_->contact_count());
-      h.vdw_choice_count.assign(cm.data(), cm.data() + s_.n);
-    }
-    return h;
-  }
+  HostState download() const;
 
   // The stability guard (kernels/stability_guard.hpp): the update kernels
   // freeze any element whose free velocity reaches a bond length, or whose
   // spin a radian, per critical step; an unstable integration crosses that
   // long before inf/NaN. Here the record is read and the run stopped.
-  void check_stability() {
-    GuardTrip trip;
-    timers_.time("observe::stability_guard", [&] { trip = first_trip(guard_); });
-    if (trip.step < 0) return;
-    const int e = trip.element;
-    // (the failure path: whole mirrors, no strided device subviews)
-    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.v);
-    auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.omega);
-    const double speed = std::sqrt(v(e, 0) * v(e, 0) + v(e, 1) * v(e, 1) + v(e, 2) * v(e, 2));
-    const double spin = std::sqrt(w(e, 0) * w(e, 0) + w(e, 1) * w(e, 1) + w(e, 2) * w(e, 2));
-    // A NaN or inf velocity trips the guard too, but it is a non-finite
-    // state (a NaN force or position upstream), not an unstable time step.
-    if (!std::isfinite(speed) || !std::isfinite(spin))
-      throw NonFiniteError(e, trip.step,
-                           "non-finite state at step " + std::to_string(trip.step) + ", element " + std::to_string(e) +
-                               " (tube " + std::to_string(host_.tube[e]) + ", index " + std::to_string(host_.index[e]) +
-                               "): its " + (std::isfinite(speed) ? "spin" : "velocity") +
-                               " became non-finite in the position update (the stability guard froze it); "
-                               "effects in the pipeline: " + join(pipeline()));
-    const double dtc = critical_time_step(host_, scene_);
-    char buf[640];
-    std::snprintf(buf, sizeof buf,
-                  "unstable integration at step %ld: element %d (tube %d, index %d) reached %.3g A/ps and %.3g rad/ps, "
-                  "beyond one bond length (%.3g A/ps) or one radian (%.3g rad/ps) per critical time step; dt = %.4g fs "
-                  "is %.3g x the critical step %.4g fs%s. Use a smaller dt or 'safety'.",
-                  trip.step, e, host_.tube[e], host_.index[e], speed, spin, guard_speed_, guard_spin_, dt_ * 1e3,
-                  dt_ / dtc, dtc * 1e3, fire_active_ ? " (in a FIRE stage)" : "");
-    throw InstabilityError(e, trip.step, buf);
-  }
+  void check_stability();
 
   // Checks every stage's actions now, so that a bad one is refused before the
   // run starts (and before any output is written), not when its stage begins.
-  void validate_protocol() const {
-    for (const auto& st : scene_.stages)
-      for (const auto& a : st.actions)
-        if (a.type == "bend_loop") make_bend_loop_drive(a);
-  }
+  void validate_protocol() const;
 
   // ---- checkpoint, restart and the NaN trap ---------------------------------
   // A checkpoint is taken at the start of a step (after advance(), before
@@ -401,35 +196,12 @@ class Simulation {
 
   // Continues from a checkpoint of this scene (the caller compared the scene):
   // state, clock and protocol stage. `file` names the checkpoint in errors.
-  void restore(const io::CheckpointData& c, const std::string& file) {
-    const long nst = static_cast<long>(scene_.stages.size());
-    if (c.stage_index < 0 || c.stage_index >= nst)
-      throw io::CheckpointError(file, "stage index " + std::to_string(c.stage_index) + " is not a stage of this scene (it has " +
-                                          std::to_string(nst) + ")");
-    if (c.step < 0 || c.stage_start < 0 || c.step < c.stage_start ||
-        c.step - c.stage_start >= scene_.stages[c.stage_index].steps)
-      throw io::CheckpointError(file, "step " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) +
-                                          " starting at step " + std::to_string(c.stage_start));
-    if (!(c.dt > 0 && std::isfinite(c.dt))) throw io::CheckpointError(file, "time step " + std::to_string(c.dt) + " ps is invalid");
-    dt_ = c.dt;  // the run goes on with the step it was made with
-    restore_from(c, Registry::Copy::Live, clock_from(c, file), file);
-  }
+  void restore(const io::CheckpointData& c, const std::string& file);
 
   // NaN trap: a device copy of the state at the start of a checked step ...
-  void take_snapshot() {
-    if (!at_step_start()) return;  // forces already computed (a stage began right after an early stop)
-    registry_.take_pending();
-    pending_clock_ = clock();
-    has_pending_ = true;
-  }
+  void take_snapshot();
   // ... becomes the last good state once that step's forces passed the check.
-  void snapshot_passed() {
-    if (!has_pending_ || pending_clock_.step != step_) return;
-    registry_.promote_pending();
-    std::swap(pending_clock_, good_clock_);
-    has_good_ = true;
-    has_pending_ = false;
-  }
+  void snapshot_passed();
   bool has_good_state() const { return has_good_; }
   long good_step() const { return has_good_ ? good_clock_.step : -1; }
   io::CheckpointData good_checkpoint() const { return checkpoint_of(Registry::Copy::Good, good_clock_); }
@@ -449,50 +221,7 @@ class Simulation {
   // injected fault), checking every element after every effect; returns the
   // first effect whose output is not finite (or trips the stability guard). Runs are deterministic, so the
   // replay meets the same values. Leaves the simulation in the replayed state.
-  NonFiniteOrigin trace_non_finite(long detected_step) {
-    NonFiniteOrigin o;
-    if (!has_good_ && !has_pending_) return o;
-    const Clock k = has_good_ ? good_clock_ : pending_clock_;
-    o.replayed_from = k.step;
-    restore_from(io::CheckpointData{}, has_good_ ? Registry::Copy::Good : Registry::Copy::Pending, k, "");
-    struct Found {};
-    std::string last = "restored state";
-    replaying_ = true;
-    probe_ = [&](const std::string& effect) {
-      last = effect;
-      int bad = first_non_finite(s_);
-      o.what = "non-finite value";
-      if (bad < 0) {  // the stability guard stops a blow-up before it overflows: its first trip counts too
-        const GuardTrip trip = first_trip(guard_);
-        bad = trip.element;
-        o.what = "stability limit exceeded";
-      }
-      if (bad < 0) return;
-      o.found = true;
-      o.step = step_;
-      o.element = bad;
-      o.effect = effect;
-      throw Found{};
-    };
-    try {
-      probe_("restored state");
-      while (step_ <= detected_step) {
-        enter_recorded_stages(false);
-        compute_forces();
-        if (step_ >= detected_step) break;
-        enter_recorded_stages(true);
-        advance();
-      }
-    } catch (const Found&) {
-    } catch (const std::exception& e) {
-      o.error = e.what();
-      o.step = step_;
-      o.effect = "after " + last;
-    }
-    probe_ = nullptr;
-    replaying_ = false;
-    return o;
-  }
+  NonFiniteOrigin trace_non_finite(long detected_step);
 
   // Test hook: poison one element right after an effect at a step.
   void inject_fault(const FaultInjection& f) {
@@ -510,12 +239,7 @@ class Simulation {
 
  private:
   // The scene's damping, or a stage's override (values >= 0).
-  void set_damping(double local_alpha, double viscous_rate) {
-    damping_.local_alpha = scene_.has("local_damping") ? (local_alpha >= 0 ? local_alpha : scene_.damping.local_alpha) : 0.0;
-    damping_.viscous_rate =
-        scene_.has("viscous_damping") ? (viscous_rate >= 0 ? viscous_rate : scene_.damping.viscous_rate) : 0.0;
-    damped_ = damping_.local_alpha > 0 || damping_.viscous_rate > 0;
-  }
+  void set_damping(double local_alpha, double viscous_rate);
   static double smooth_ramp(double f) { return 0.5 * (1.0 - std::cos(M_PI * f)); }
   static double ramp_factor(const std::string& ramp, double f) {
     if (ramp == "linear") return f;
@@ -579,163 +303,23 @@ class Simulation {
     return k;
   }
 
-  void register_state() {
-    registry_.add("element.x", s_.x);
-    registry_.add("element.v", s_.v);
-    registry_.add("element.omega", s_.omega);
-    registry_.add("element.q", s_.q);
-    registry_.add("element.force", s_.force);
-    registry_.add("element.torque", s_.torque);
-    registry_.add("element.mass", s_.mass);
-    registry_.add("element.inertia", s_.inertia);
-    registry_.add("element.radius", s_.radius);
-    registry_.add("element.tube", s_.tube);
-    registry_.add("element.index", s_.index);
-    registry_.add("element.dof_mask", s_.dof_mask);
-    registry_.add("bond.ends", s_.bond_ends);
-    registry_.add("bond.stiffness", s_.bond_stiffness);
-    registry_.add("integrator.guard_tripped", guard_.tripped);  // all -1 in a healthy state
-    for (const auto& st : stages_) st->checkpoint_views(registry_);
-  }
+  void register_state();
 
-  io::CheckpointData checkpoint_of(typename Registry::Copy c, const Clock& k) const {
-    io::CheckpointData d;
-    d.scene_text = scene_.text;
-    d.step = k.step;
-    d.dt = dt_;
-    d.time = k.step * dt_;
-    d.stage_index = k.stage_index;
-    d.stage_start = k.stage_start;
-    d.integrator = integrator_values(k);
-    d.arrays = registry_.save(c);
-    return d;
-  }
+  io::CheckpointData checkpoint_of(typename Registry::Copy c, const Clock& k) const;
 
   // State from a checkpoint's arrays (Copy::Live) or a device copy, then the
   // clock and the stage's actions; stages redo what depends on their state.
-  void restore_from(const io::CheckpointData& c, typename Registry::Copy from, const Clock& k, const std::string& file) {
-    step_ = k.step;
-    time_ = step_ * dt_;
-    restoring_ = true;
-    if (k.stage_index >= 0) begin_stage(scene_.stages.at(k.stage_index));
-    restoring_ = false;
-    stage_start_ = k.stage_start;
-    if (from == Registry::Copy::Live) registry_.load(c.arrays, file);
-    else registry_.restore(from);
-    last_move_dt_ = k.last_move_dt;
-    pending_close_ = k.pending_close;
-    fire_.set_state(k.fire);
-    forces_step_ = -1;
-    for (auto& st : stages_) st->after_restore(s_);
-  }
+  void restore_from(const io::CheckpointData& c, typename Registry::Copy from, const Clock& k, const std::string& file);
 
-  void note_stage_entry(const StageSpec& st) {
-    stage_index_ = -1;
-    for (std::size_t k = 0; k < scene_.stages.size(); ++k)
-      if (&scene_.stages[k] == &st) stage_index_ = static_cast<int>(k);
-    if (!restoring_ && !replaying_) stage_entries_.push_back({step_, stage_index_, forces_step_ == step_});
-  }
+  void note_stage_entry(const StageSpec& st);
   // During a replay: enter the stages the run entered at this step.
-  void enter_recorded_stages(bool after_compute) {
-    for (const auto& e : stage_entries_)
-      if (e.step == step_ && e.after_compute == after_compute && e.stage > stage_index_ && e.stage >= 0)
-        begin_stage(scene_.stages[e.stage]);
-  }
+  void enter_recorded_stages(bool after_compute);
 
-  void after_effect(const std::string& effect) {
-    if (fault_.armed() && fault_.step == step_ && fault_.effect == effect) {
-      const double nan = std::nan("");
-      if (fault_.effect == "integration") Kokkos::deep_copy(Kokkos::subview(s_.x, fault_.element, 0), nan);
-      else Kokkos::deep_copy(Kokkos::subview(s_.force, fault_.element, 0), nan);
-    }
-    if (probe_) probe_(effect);
-  }
+  void after_effect(const std::string& effect);
 
-  BendLoopDrive make_bend_loop_drive(const ActionSpec& a) const {
-    const TubeLayout& t = host_.tubes.at(a.tube);
-    const TubeParams& p = host_.types.at(t.type);
-    BendLoopDrive d;
-    d.first = t.first;
-    d.count = t.count;
-    d.spacing = p.spacing;
-    d.center = {t.center[0], t.center[1], t.center[2]};
-    d.frame = {t.frame[0], t.frame[1], t.frame[2], t.frame[3]};
-    const double contour = (t.count - 1) * p.spacing;
-    if (a.overlap >= contour)
-      throw SceneError(scene_.source, "stage.action.overlap",
-                       "the overlap (" + std::to_string(a.overlap) + " A) must be shorter than the tube (" +
-                           std::to_string(contour) + " A)");
-    d.kappa_final = 2.0 * M_PI / (contour - a.overlap);
-    d.rise_final = a.layer_gap / (2.0 * M_PI);
-    if (d.rise_final * d.kappa_final >= 1.0)
-      throw SceneError(scene_.source, "stage.action.layer_gap", "too large for the loop radius");
-    return d;
-  }
+  BendLoopDrive make_bend_loop_drive(const ActionSpec& a) const;
 
-  void upload() {
-    s_ = allocate_state<ExecSpace>(host_.n, static_cast<int>(host_.bonds.size()));
-    auto x = Kokkos::create_mirror_view(s_.x);
-    auto v = Kokkos::create_mirror_view(s_.v);
-    auto w = Kokkos::create_mirror_view(s_.omega);
-    auto q = Kokkos::create_mirror_view(s_.q);
-    auto mass = Kokkos::create_mirror_view(s_.mass);
-    auto inertia = Kokkos::create_mirror_view(s_.inertia);
-    auto radius = Kokkos::create_mirror_view(s_.radius);
-    auto tube = Kokkos::create_mirror_view(s_.tube);
-    auto index = Kokkos::create_mirror_view(s_.index);
-    for (int i = 0; i < host_.n; ++i) {
-      for (int c = 0; c < 3; ++c) {
-        x(i, c) = host_.x[3 * i + c];
-        v(i, c) = host_.v[3 * i + c];
-        w(i, c) = host_.omega[3 * i + c];
-      }
-      for (int c = 0; c < 4; ++c) q(i, c) = host_.q[4 * i + c];
-      mass(i) = host_.mass[i];
-      inertia(i) = host_.inertia[i];
-      radius(i) = host_.radius[i];
-      tube(i) = host_.tube[i];
-      index(i) = host_.index[i];
-    }
-    Kokkos::deep_copy(s_.x, x);
-    Kokkos::deep_copy(s_.v, v);
-    Kokkos::deep_copy(s_.omega, w);
-    Kokkos::deep_copy(s_.q, q);
-    Kokkos::deep_copy(s_.mass, mass);
-    Kokkos::deep_copy(s_.inertia, inertia);
-    Kokkos::deep_copy(s_.radius, radius);
-    Kokkos::deep_copy(s_.tube, tube);
-    Kokkos::deep_copy(s_.index, index);
-
-    const int nb = s_.n_bonds;
-    auto ends = Kokkos::create_mirror_view(s_.bond_ends);
-    auto stiff = Kokkos::create_mirror_view(s_.bond_stiffness);
-    std::vector<int> deg(host_.n + 1, 0);
-    for (int b = 0; b < nb; ++b) {
-      const auto& p = host_.types.at(host_.tubes.at(host_.bond_tube[b]).type);
-      ends(b, 0) = host_.bonds[b][0];
-      ends(b, 1) = host_.bonds[b][1];
-      stiff(b, 0) = p.kn * p.area;
-      stiff(b, 1) = p.ks * p.area;
-      stiff(b, 2) = p.ks * p.polar_inertia;
-      stiff(b, 3) = p.kn * p.bend_inertia;
-      ++deg[host_.bonds[b][0] + 1];
-      ++deg[host_.bonds[b][1] + 1];
-    }
-    for (int i = 0; i < host_.n; ++i) deg[i + 1] += deg[i];
-    auto offs = Kokkos::create_mirror_view(s_.incidence_offsets);
-    auto inc = Kokkos::create_mirror_view(s_.incidence);
-    std::vector<int> fill(deg.begin(), deg.end() - 1);
-    for (int i = 0; i <= host_.n; ++i) offs(i) = deg[i];
-    for (int b = 0; b < nb; ++b) {
-      inc(fill[host_.bonds[b][0]]++) = 2 * b + 0;
-      inc(fill[host_.bonds[b][1]]++) = 2 * b + 1;
-    }
-    Kokkos::deep_copy(s_.bond_ends, ends);
-    Kokkos::deep_copy(s_.bond_stiffness, stiff);
-    Kokkos::deep_copy(s_.incidence_offsets, offs);
-    Kokkos::deep_copy(s_.incidence, inc);
-    s_.box = simulation_box(scene_, host_);  // before any stage forms bonds or lists
-  }
+  void upload();
 
   const Scene& scene_;
   const HostSystem& host_;
@@ -772,5 +356,500 @@ class Simulation {
   FaultInjection fault_;
   std::function<void(const std::string&)> probe_;
 };
+
+template <class ExecSpace>
+Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
+      : scene_(scene), host_(host), dt_(choose_time_step(scene, host)) {
+  upload();
+  const bool mixed = scene.precision.forces == "mixed";
+  if (scene.has("bonds") && s_.n_bonds > 0) {
+    if (scene.bonds.formulation == "total")
+      stages_.push_back(std::make_unique<TotalBondStage<ExecSpace>>(s_, mixed));
+    else
+      stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_, mixed));
+  }
+  velocity_verlet_ = scene.time.integrator == "velocity_verlet";
+  if (scene.has("vdw")) {
+    const TubeParams& p = host.types.at(0);
+    auto v = std::make_unique<VdwStage<ExecSpace>>(s_, scene, p, vdw_neighbor_params(scene, p));
+    vdw_ = v.get();
+    stages_.push_back(std::move(v));
+  }
+  set_damping(-1, -1);
+  double rmin = 1e300, spacing = 1e300;
+  dt_undamped_ = 1e300;
+  for (const auto& p : host.types) {
+    rmin = std::min(rmin, p.radius);
+    spacing = std::min(spacing, p.spacing);
+    dt_undamped_ = std::min(dt_undamped_, p.dt_critical);
+  }
+  check_mixed_precision(scene, host, dt_, dt_undamped_);  // refuses what float laws cannot resolve
+  torque_scale_ = 1.0 / rmin;
+  guard_speed_ = spacing / dt_undamped_;
+  guard_spin_ = 1.0 / dt_undamped_;
+  guard_ = StabilityGuard<ExecSpace>(s_.n, guard_speed_, guard_spin_);
+  register_state();
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::begin_stage(const StageSpec& st) -> void {
+  note_stage_entry(st);
+  stage_ = &st;
+  set_damping(st.local_alpha, st.viscous_rate);
+  fire_active_ = st.method == "fire";
+  if (fire_active_) {
+    // FIRE steers the velocities itself: no damping, and a fresh controller
+    // (steps in units of the undamped critical step)
+    damping_ = Damping{};
+    damped_ = false;
+    FireParams fp;
+    fp.dt_max = st.fire.dt_max;
+    fp.dt_start = st.fire.dt_start > 0 ? st.fire.dt_start : std::min(dt_ / dt_undamped_, fp.dt_max);
+    fp.dt_min = std::min(st.fire.dt_min, fp.dt_start);
+    fp.alpha_start = st.fire.alpha_start;
+    fp.f_alpha = st.fire.f_alpha;
+    fp.f_inc = st.fire.f_inc;
+    fp.f_dec = st.fire.f_dec;
+    fp.n_delay = st.fire.n_delay;
+    fire_ = FireController(fp, dt_undamped_);
+  }
+  stage_start_ = step_;
+  clear_dof_mask(s_);
+  actions_.clear();
+  drives_.clear();
+  for (const auto& a : st.actions) {
+    if (a.type == "bend_loop") {
+      drives_.push_back(make_bend_loop_drive(a));
+      continue;
+    }
+    const GroupSpec* g = scene_.group(a.group);
+    GroupAction ga;
+    ga.first = host_.tubes.at(g->tube).first + g->first;
+    ga.count = g->last - g->first + 1;
+    ga.value = {a.value[0], a.value[1], a.value[2]};
+    if (a.type == "fix") {
+      ga.kind = ActionKind::Fix;
+      ga.fix_mask = a.dofs == "all" ? kDofAll : a.dofs == "translation" ? (kDofX | kDofY | kDofZ) : (kDofRx | kDofRy | kDofRz);
+    } else if (a.type == "velocity") {
+      ga.kind = ActionKind::Velocity;
+    } else if (a.type == "angular_velocity") {
+      ga.kind = ActionKind::AngularVelocity;
+    } else if (a.type == "force") {
+      ga.kind = ActionKind::Force;
+    } else {
+      ga.kind = ActionKind::Moment;
+    }
+    actions_.push_back({ga, a.ramp});
+  }
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::compute_forces() -> void {
+  if (forces_step_ == step_) return;
+  forces_step_ = step_;
+  timers_.time("clear_forces", [&] { clear_forces(s_); });
+  for (auto& st : stages_) {
+    st->compute(s_, last_move_dt_, timers_);
+    after_effect(st->label());
+  }
+  if (stage_) {
+    const double frac = stage_progress(1);
+    for (const auto& action : actions_)  // (lambdas capture no structured bindings before C++20)
+      timers_.time("actions::group", [&] { apply_group_action(s_, action.first, ramp_factor(action.second, frac)); });
+    after_effect("actions");
+  }
+  if (pending_close_) {
+    pending_close_ = false;
+    guard_.step = step_;
+    if (damped_)
+      timers_.time("integrate::velocity_verlet_damped",
+                   [&] { velocity_verlet_close<ExecSpace, true>(s_, dt_, damping_, guard_); });
+    else
+      timers_.time("integrate::velocity_verlet",
+                   [&] { velocity_verlet_close<ExecSpace, false>(s_, dt_, damping_, guard_); });
+    after_effect("integration");
+  }
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::advance() -> void {
+  if (stage_) {
+    const double lam = smooth_ramp(stage_progress(1));
+    for (const auto& d : drives_) timers_.time("actions::bend_loop", [&] { d.apply(s_, lam, dt_); });
+    if (!drives_.empty()) after_effect("actions");
+  }
+  guard_.step = step_;
+  if (fire_active_) {
+    FireSums sums;
+    timers_.time("fire::power", [&] { sums = fire_sums(s_); });
+    const FireController::Decision d = fire_.decide(sums);
+    timers_.time("fire::step", [&] { fire_step(s_, d, guard_); });
+    last_move_dt_ = d.dt;
+  } else if (velocity_verlet_) {
+    if (damped_)
+      timers_.time("integrate::velocity_verlet_damped",
+                   [&] { velocity_verlet_open<ExecSpace, true>(s_, dt_, damping_, guard_); });
+    else
+      timers_.time("integrate::velocity_verlet",
+                   [&] { velocity_verlet_open<ExecSpace, false>(s_, dt_, damping_, guard_); });
+    pending_close_ = true;
+    last_move_dt_ = dt_;
+  } else {
+    if (damped_)
+      timers_.time("integrate::leapfrog_damped", [&] { leapfrog_step<ExecSpace, true>(s_, dt_, damping_, guard_); });
+    else
+      timers_.time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s_, dt_, damping_, guard_); });
+    last_move_dt_ = dt_;
+  }
+  after_effect("integration");
+  ++step_;
+  time_ = step_ * dt_;  // no accumulated round-off
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::thermo() -> Thermo {
+  Thermo t;
+  t.step = step_;
+  t.time = time_;
+  for (const auto& st : stages_) {
+    if (st->label() == "bonds") t.bond_energy = st->energy();
+    if (st->label() == "vdw") t.vdw_energy = st->energy();
+  }
+  t.obs = measure(s_);
+  t.torque_scale = torque_scale_;
+  return t;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::check_health() -> void {
+  check_stability();
+  const int bad = first_non_finite(s_);
+  if (bad >= 0)
+    throw NonFiniteError(bad, step_,
+                         "non-finite state at step " + std::to_string(step_) + ", element " + std::to_string(bad) +
+                             " (tube " + std::to_string(host_.tube[bad]) + ", index " + std::to_string(host_.index[bad]) +
+                             "); effects in the pipeline: " + join(pipeline()));
+  if (vdw_) vdw_->check();
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::download() const -> HostState {
+  HostState h;
+  h.x = copy_vec(s_.x, 3);
+  h.v = copy_vec(s_.v, 3);
+  h.omega = copy_vec(s_.omega, 3);
+  h.force = copy_vec(s_.force, 3);
+  h.torque = copy_vec(s_.torque, 3);
+  auto qm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.q);
+  h.q.resize(4 * s_.n);
+  for (int i = 0; i < s_.n; ++i)
+    for (int c = 0; c < 4; ++c) h.q[4 * i + c] = qm(i, c);
+  if (vdw_) {
+    auto cm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), vdw_->contact_count());
+    h.vdw_choice_count.assign(cm.data(), cm.data() + s_.n);
+  }
+  return h;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::check_stability() -> void {
+  GuardTrip trip;
+  timers_.time("observe::stability_guard", [&] { trip = first_trip(guard_); });
+  if (trip.step < 0) return;
+  const int e = trip.element;
+  // (the failure path: whole mirrors, no strided device subviews)
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.v);
+  auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.omega);
+  const double speed = std::sqrt(v(e, 0) * v(e, 0) + v(e, 1) * v(e, 1) + v(e, 2) * v(e, 2));
+  const double spin = std::sqrt(w(e, 0) * w(e, 0) + w(e, 1) * w(e, 1) + w(e, 2) * w(e, 2));
+  // A NaN or inf velocity trips the guard too, but it is a non-finite
+  // state (a NaN force or position upstream), not an unstable time step.
+  if (!std::isfinite(speed) || !std::isfinite(spin))
+    throw NonFiniteError(e, trip.step,
+                         "non-finite state at step " + std::to_string(trip.step) + ", element " + std::to_string(e) +
+                             " (tube " + std::to_string(host_.tube[e]) + ", index " + std::to_string(host_.index[e]) +
+                             "): its " + (std::isfinite(speed) ? "spin" : "velocity") +
+                             " became non-finite in the position update (the stability guard froze it); "
+                             "effects in the pipeline: " + join(pipeline()));
+  const double dtc = critical_time_step(host_, scene_);
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "unstable integration at step %ld: element %d (tube %d, index %d) reached %.3g A/ps and %.3g rad/ps, "
+                "beyond one bond length (%.3g A/ps) or one radian (%.3g rad/ps) per critical time step; dt = %.4g fs "
+                "is %.3g x the critical step %.4g fs%s. Use a smaller dt or 'safety'.",
+                trip.step, e, host_.tube[e], host_.index[e], speed, spin, guard_speed_, guard_spin_, dt_ * 1e3,
+                dt_ / dtc, dtc * 1e3, fire_active_ ? " (in a FIRE stage)" : "");
+  throw InstabilityError(e, trip.step, buf);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::validate_protocol() const -> void {
+  for (const auto& st : scene_.stages)
+    for (const auto& a : st.actions)
+      if (a.type == "bend_loop") make_bend_loop_drive(a);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::restore(const io::CheckpointData& c, const std::string& file) -> void {
+  const long nst = static_cast<long>(scene_.stages.size());
+  if (c.stage_index < 0 || c.stage_index >= nst)
+    throw io::CheckpointError(file, "stage index " + std::to_string(c.stage_index) + " is not a stage of this scene (it has " +
+                                        std::to_string(nst) + ")");
+  if (c.step < 0 || c.stage_start < 0 || c.step < c.stage_start ||
+      c.step - c.stage_start >= scene_.stages[c.stage_index].steps)
+    throw io::CheckpointError(file, "step " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) +
+                                        " starting at step " + std::to_string(c.stage_start));
+  if (!(c.dt > 0 && std::isfinite(c.dt))) throw io::CheckpointError(file, "time step " + std::to_string(c.dt) + " ps is invalid");
+  dt_ = c.dt;  // the run goes on with the step it was made with
+  restore_from(c, Registry::Copy::Live, clock_from(c, file), file);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::take_snapshot() -> void {
+  if (!at_step_start()) return;  // forces already computed (a stage began right after an early stop)
+  registry_.take_pending();
+  pending_clock_ = clock();
+  has_pending_ = true;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::snapshot_passed() -> void {
+  if (!has_pending_ || pending_clock_.step != step_) return;
+  registry_.promote_pending();
+  std::swap(pending_clock_, good_clock_);
+  has_good_ = true;
+  has_pending_ = false;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::trace_non_finite(long detected_step) -> NonFiniteOrigin {
+  NonFiniteOrigin o;
+  if (!has_good_ && !has_pending_) return o;
+  const Clock k = has_good_ ? good_clock_ : pending_clock_;
+  o.replayed_from = k.step;
+  restore_from(io::CheckpointData{}, has_good_ ? Registry::Copy::Good : Registry::Copy::Pending, k, "");
+  struct Found {};
+  std::string last = "restored state";
+  replaying_ = true;
+  probe_ = [&](const std::string& effect) {
+    last = effect;
+    int bad = first_non_finite(s_);
+    o.what = "non-finite value";
+    if (bad < 0) {  // the stability guard stops a blow-up before it overflows: its first trip counts too
+      const GuardTrip trip = first_trip(guard_);
+      bad = trip.element;
+      o.what = "stability limit exceeded";
+    }
+    if (bad < 0) return;
+    o.found = true;
+    o.step = step_;
+    o.element = bad;
+    o.effect = effect;
+    throw Found{};
+  };
+  try {
+    probe_("restored state");
+    while (step_ <= detected_step) {
+      enter_recorded_stages(false);
+      compute_forces();
+      if (step_ >= detected_step) break;
+      enter_recorded_stages(true);
+      advance();
+    }
+  } catch (const Found&) {
+  } catch (const std::exception& e) {
+    o.error = e.what();
+    o.step = step_;
+    o.effect = "after " + last;
+  }
+  probe_ = nullptr;
+  replaying_ = false;
+  return o;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::set_damping(double local_alpha, double viscous_rate) -> void {
+  damping_.local_alpha = scene_.has("local_damping") ? (local_alpha >= 0 ? local_alpha : scene_.damping.local_alpha) : 0.0;
+  damping_.viscous_rate =
+      scene_.has("viscous_damping") ? (viscous_rate >= 0 ? viscous_rate : scene_.damping.viscous_rate) : 0.0;
+  damped_ = damping_.local_alpha > 0 || damping_.viscous_rate > 0;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::register_state() -> void {
+  registry_.add("element.x", s_.x);
+  registry_.add("element.v", s_.v);
+  registry_.add("element.omega", s_.omega);
+  registry_.add("element.q", s_.q);
+  registry_.add("element.force", s_.force);
+  registry_.add("element.torque", s_.torque);
+  registry_.add("element.mass", s_.mass);
+  registry_.add("element.inertia", s_.inertia);
+  registry_.add("element.radius", s_.radius);
+  registry_.add("element.tube", s_.tube);
+  registry_.add("element.index", s_.index);
+  registry_.add("element.dof_mask", s_.dof_mask);
+  registry_.add("bond.ends", s_.bond_ends);
+  registry_.add("bond.stiffness", s_.bond_stiffness);
+  registry_.add("integrator.guard_tripped", guard_.tripped);  // all -1 in a healthy state
+  for (const auto& st : stages_) st->checkpoint_views(registry_);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::checkpoint_of(typename Registry::Copy c, const Clock& k) const -> io::CheckpointData {
+  io::CheckpointData d;
+  d.scene_text = scene_.text;
+  d.step = k.step;
+  d.dt = dt_;
+  d.time = k.step * dt_;
+  d.stage_index = k.stage_index;
+  d.stage_start = k.stage_start;
+  d.integrator = integrator_values(k);
+  d.arrays = registry_.save(c);
+  return d;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::restore_from(const io::CheckpointData& c, typename Registry::Copy from, const Clock& k, const std::string& file) -> void {
+  step_ = k.step;
+  time_ = step_ * dt_;
+  restoring_ = true;
+  if (k.stage_index >= 0) begin_stage(scene_.stages.at(k.stage_index));
+  restoring_ = false;
+  stage_start_ = k.stage_start;
+  if (from == Registry::Copy::Live) registry_.load(c.arrays, file);
+  else registry_.restore(from);
+  last_move_dt_ = k.last_move_dt;
+  pending_close_ = k.pending_close;
+  fire_.set_state(k.fire);
+  forces_step_ = -1;
+  for (auto& st : stages_) st->after_restore(s_);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::note_stage_entry(const StageSpec& st) -> void {
+  stage_index_ = -1;
+  for (std::size_t k = 0; k < scene_.stages.size(); ++k)
+    if (&scene_.stages[k] == &st) stage_index_ = static_cast<int>(k);
+  if (!restoring_ && !replaying_) stage_entries_.push_back({step_, stage_index_, forces_step_ == step_});
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::enter_recorded_stages(bool after_compute) -> void {
+  for (const auto& e : stage_entries_)
+    if (e.step == step_ && e.after_compute == after_compute && e.stage > stage_index_ && e.stage >= 0)
+      begin_stage(scene_.stages[e.stage]);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::after_effect(const std::string& effect) -> void {
+  if (fault_.armed() && fault_.step == step_ && fault_.effect == effect) {
+    const double nan = std::nan("");
+    if (fault_.effect == "integration") Kokkos::deep_copy(Kokkos::subview(s_.x, fault_.element, 0), nan);
+    else Kokkos::deep_copy(Kokkos::subview(s_.force, fault_.element, 0), nan);
+  }
+  if (probe_) probe_(effect);
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::make_bend_loop_drive(const ActionSpec& a) const -> BendLoopDrive {
+  const TubeLayout& t = host_.tubes.at(a.tube);
+  const TubeParams& p = host_.types.at(t.type);
+  BendLoopDrive d;
+  d.first = t.first;
+  d.count = t.count;
+  d.spacing = p.spacing;
+  d.center = {t.center[0], t.center[1], t.center[2]};
+  d.frame = {t.frame[0], t.frame[1], t.frame[2], t.frame[3]};
+  const double contour = (t.count - 1) * p.spacing;
+  if (a.overlap >= contour)
+    throw SceneError(scene_.source, "stage.action.overlap",
+                     "the overlap (" + std::to_string(a.overlap) + " A) must be shorter than the tube (" +
+                         std::to_string(contour) + " A)");
+  d.kappa_final = 2.0 * M_PI / (contour - a.overlap);
+  d.rise_final = a.layer_gap / (2.0 * M_PI);
+  if (d.rise_final * d.kappa_final >= 1.0)
+    throw SceneError(scene_.source, "stage.action.layer_gap", "too large for the loop radius");
+  return d;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::upload() -> void {
+  s_ = allocate_state<ExecSpace>(host_.n, static_cast<int>(host_.bonds.size()));
+  auto x = Kokkos::create_mirror_view(s_.x);
+  auto v = Kokkos::create_mirror_view(s_.v);
+  auto w = Kokkos::create_mirror_view(s_.omega);
+  auto q = Kokkos::create_mirror_view(s_.q);
+  auto mass = Kokkos::create_mirror_view(s_.mass);
+  auto inertia = Kokkos::create_mirror_view(s_.inertia);
+  auto radius = Kokkos::create_mirror_view(s_.radius);
+  auto tube = Kokkos::create_mirror_view(s_.tube);
+  auto index = Kokkos::create_mirror_view(s_.index);
+  for (int i = 0; i < host_.n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      x(i, c) = host_.x[3 * i + c];
+      v(i, c) = host_.v[3 * i + c];
+      w(i, c) = host_.omega[3 * i + c];
+    }
+    for (int c = 0; c < 4; ++c) q(i, c) = host_.q[4 * i + c];
+    mass(i) = host_.mass[i];
+    inertia(i) = host_.inertia[i];
+    radius(i) = host_.radius[i];
+    tube(i) = host_.tube[i];
+    index(i) = host_.index[i];
+  }
+  Kokkos::deep_copy(s_.x, x);
+  Kokkos::deep_copy(s_.v, v);
+  Kokkos::deep_copy(s_.omega, w);
+  Kokkos::deep_copy(s_.q, q);
+  Kokkos::deep_copy(s_.mass, mass);
+  Kokkos::deep_copy(s_.inertia, inertia);
+  Kokkos::deep_copy(s_.radius, radius);
+  Kokkos::deep_copy(s_.tube, tube);
+  Kokkos::deep_copy(s_.index, index);
+
+  const int nb = s_.n_bonds;
+  auto ends = Kokkos::create_mirror_view(s_.bond_ends);
+  auto stiff = Kokkos::create_mirror_view(s_.bond_stiffness);
+  std::vector<int> deg(host_.n + 1, 0);
+  for (int b = 0; b < nb; ++b) {
+    const auto& p = host_.types.at(host_.tubes.at(host_.bond_tube[b]).type);
+    ends(b, 0) = host_.bonds[b][0];
+    ends(b, 1) = host_.bonds[b][1];
+    stiff(b, 0) = p.kn * p.area;
+    stiff(b, 1) = p.ks * p.area;
+    stiff(b, 2) = p.ks * p.polar_inertia;
+    stiff(b, 3) = p.kn * p.bend_inertia;
+    ++deg[host_.bonds[b][0] + 1];
+    ++deg[host_.bonds[b][1] + 1];
+  }
+  for (int i = 0; i < host_.n; ++i) deg[i + 1] += deg[i];
+  auto offs = Kokkos::create_mirror_view(s_.incidence_offsets);
+  auto inc = Kokkos::create_mirror_view(s_.incidence);
+  std::vector<int> fill(deg.begin(), deg.end() - 1);
+  for (int i = 0; i <= host_.n; ++i) offs(i) = deg[i];
+  for (int b = 0; b < nb; ++b) {
+    inc(fill[host_.bonds[b][0]]++) = 2 * b + 0;
+    inc(fill[host_.bonds[b][1]]++) = 2 * b + 1;
+  }
+  Kokkos::deep_copy(s_.bond_ends, ends);
+  Kokkos::deep_copy(s_.bond_stiffness, stiff);
+  Kokkos::deep_copy(s_.incidence_offsets, offs);
+  Kokkos::deep_copy(s_.incidence, inc);
+  s_.box = simulation_box(scene_, host_);  // before any stage forms bonds or lists
+}
+
+
+// Each backend's Simulation is compiled once, in src/run/backend_<name>.cpp;
+// every other file (the tests above all) only declares it. Otherwise each test
+// recompiled the whole time loop and its kernels for every backend: most of a
+// build's time, and with nvcc most of a CUDA build's.
+#ifndef CNTDEM_SIMULATION_INSTANTIATION
+extern template class Simulation<Kokkos::Serial>;
+extern template class Simulation<Kokkos::OpenMP>;
+#if defined(KOKKOS_ENABLE_CUDA)
+extern template class Simulation<Kokkos::Cuda>;
+#endif
+#endif
 
 }  // namespace cntdem
