@@ -20,7 +20,16 @@ foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_RETURN_CODE 77)
+  # Tests that run threaded (the OpenMP instances, the OpenMP-vs-Serial parity
+  # tests) take both cores of a 2-core machine: sharing them with a second
+  # ctest job makes every parallel region wait for a time slice, which slowed
+  # them 30 to 250 times (a suite of 12 min; alone they take seconds). The
+  # others run two at a time, with OpenMP threads (started but idle) that
+  # sleep rather than spin.
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-*OpenMP*"
+                       PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "*OpenMP*"
+                       PROPERTIES SKIP_RETURN_CODE 77 PROCESSORS 2)
   add_dependencies(kokkos_tests test_${name})
 endforeach()
 

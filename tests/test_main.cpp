@@ -32,10 +32,8 @@ int main(int argc, char** argv) {
   // unit tests need no thread binding, and Kokkos would otherwise print a
   // warning that ctest's test discovery mistakes for test names
   setenv("OMP_PROC_BIND", "false", 0);
-  // threads that sleep at barriers instead of spinning: on a shared, busy
-  // machine spinning threads steal the cores their partners wait for, and
-  // the many-step tests then take several times longer
-  setenv("OMP_WAIT_POLICY", "passive", 0);
+  // (OMP_WAIT_POLICY cannot be set here: libgomp reads it when it loads,
+  // before main. tests/CMakeLists.txt sets it per test instead.)
   cntdem::initialize_kokkos(2);
   const int rc = RUN_ALL_TESTS();
   cntdem::finalize_kokkos();
