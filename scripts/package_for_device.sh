@@ -40,6 +40,12 @@ for t in "$bdir"/tests/test_*; do
   cp "$t" "$tree/$rel/tests/"
   bins+=("$tree/$rel/tests/$(basename "$t")")
 done
+# the long stability cases' program, where it was built (perf/stability/run.sh)
+if [ -x "$bdir/perf/bond_integrator_cases" ]; then
+  mkdir -p "$tree/$rel/perf"
+  cp "$bdir/perf/bond_integrator_cases" "$tree/$rel/perf/"
+  bins+=("$tree/$rel/perf/bond_integrator_cases")
+fi
 strip --strip-unneeded "${bins[@]}"
 
 # shared libraries: HDF5 (its header version is checked at run time, so the
