@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "paper_scene.hpp"
 #include "scene_fixtures.hpp"
 
 namespace cntdem::testing {
@@ -27,7 +28,7 @@ long backend_share(long n) {
 // given bond formulation and [time] lines, one long undamped stage.
 inline Scene free_tube_scene(int elements, const std::string& formulation, const std::string& time_lines,
                              long steps = 1000000) {
-  return parse_scene(straight_tube_toml(elements, "\"bonds\"",
+  return parse_paper_scene(straight_tube_toml(elements, "\"bonds\"",
                                         "[bonds]\nformulation = \"" + formulation + "\"\n[time]\n" + time_lines +
                                             "\n[[stage]]\nsteps = " + std::to_string(steps) + "\n"),
                      "test");

@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "paper_scene.hpp"
 #include "analysis/ring_analysis.hpp"
 #include "bond_forces.hpp"
 #include "bond_forces_total.hpp"
@@ -106,7 +107,7 @@ LoadSums load_sums(const std::string& formulation, long steps) {
       "[[tube]]\nname = \"c\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"0.7 A\", \"12 A\", \"23.6 A\"]\n"
       "direction = [0.766, 0.643, 0.0]\n[bonds]\nformulation = \"") + formulation + "\"\n[[stage]]\nsteps = " +
       std::to_string(steps + 1) + "\n";
-  const Scene sc = parse_scene(text, "sums.toml");
+  const Scene sc = parse_paper_scene(text, "sums.toml");
   HostSystem h = build_system(sc);
   std::mt19937 rng(3);
   std::normal_distribution<double> nd(0, 1);
@@ -205,7 +206,7 @@ struct ObjectivityResult {
 template <class E, class Forces>
 ObjectivityResult turn_chain(int steps) {
   constexpr bool incremental = std::is_same_v<Forces, BondForces<E>>;
-  const Scene sc = parse_scene(straight_tube_toml(6, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "chain");
+  const Scene sc = parse_paper_scene(straight_tube_toml(6, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "chain");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   const SystemState<E> s = sim.state();
@@ -316,7 +317,7 @@ struct StraighteningRun {
 template <class E>
 StraighteningRun bend_twist_bond(const std::string& formulation, double angle) {
   const double turn_steps = 3000;
-  const Scene probe = parse_scene(straight_tube_toml(2, "\"bonds\", \"local_damping\"", "[[stage]]\nsteps = 1\n"), "p");
+  const Scene probe = parse_paper_scene(straight_tube_toml(2, "\"bonds\", \"local_damping\"", "[[stage]]\nsteps = 1\n"), "p");
   const double dt = choose_time_step(probe, build_system(probe));
   char spin[64];
   std::snprintf(spin, sizeof spin, "%.17g", angle / (turn_steps * dt));
@@ -329,7 +330,7 @@ StraighteningRun bend_twist_bond(const std::string& formulation, double angle) {
                            "[[stage.action]]\ntype = \"angular_velocity\"\ngroup = \"b\"\n"
                            "value = [\"" + spin + " rad/ps\", \"0 rad/ps\", \"" + spin + " rad/ps\"]\n"
                            "[[stage]]\nsteps = 40000\n";
-  const Scene sc = parse_scene(text, "bond.toml");
+  const Scene sc = parse_paper_scene(text, "bond.toml");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   auto relative_angle = [&]() {
@@ -374,7 +375,7 @@ StraighteningRun release_circle(const std::string& formulation, int elements, lo
                            "[[stage]]\nname = \"bend\"\nsteps = " + std::to_string(bend_steps) + "\n"
                            "[[stage.action]]\ntype = \"bend_loop\"\ntube = \"t\"\noverlap = \"0 A\"\nlayer_gap = \"25 A\"\n"
                            "[[stage]]\nname = \"release\"\nsteps = " + std::to_string(release_steps) + "\n";
-  const Scene sc = parse_scene(text, "circle.toml");
+  const Scene sc = parse_paper_scene(text, "circle.toml");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   const double spacing = h.types[0].spacing;
@@ -420,12 +421,12 @@ bool stable_at(double f, const std::string& integrator, long steps, double alpha
   const std::string effects = alpha > 0 ? "\"bonds\", \"local_damping\"" : "\"bonds\"";
   char damping[64] = "";
   if (alpha > 0) std::snprintf(damping, sizeof damping, "[damping]\nlocal_alpha = %.17g\n", alpha);
-  const Scene probe = parse_scene(straight_tube_toml(30, effects, std::string(damping) + "[[stage]]\nsteps = 1\n"), "p");
+  const Scene probe = parse_paper_scene(straight_tube_toml(30, effects, std::string(damping) + "[[stage]]\nsteps = 1\n"), "p");
   const double dtc = critical_time_step(build_system(probe), probe);
   char lines[160];
   std::snprintf(lines, sizeof lines, "[time]\ndt = \"%.17g fs\"\nallow_above_critical = true\nintegrator = \"%s\"\n",
                 f * dtc * 1e3, integrator.c_str());
-  const Scene sc = parse_scene(
+  const Scene sc = parse_paper_scene(
       straight_tube_toml(30, effects, std::string(damping) + lines + "[[stage]]\nsteps = " + std::to_string(steps + 1) + "\n"),
       "dt.toml");
   HostSystem h = build_system(sc);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
 
@@ -27,7 +28,7 @@ TYPED_TEST(GroupActions, FixVelocityRampAndRelease) {
       "  [[stage.action]]\n  type = \"angular_velocity\"\n  group = \"tip\"\n"
       "  value = [\"0.01 rad/ps\", \"0 rad/ps\", \"0 rad/ps\"]\n"
       "[[stage]]\nname = \"free\"\nsteps = 10\n");
-  const Scene sc = parse_scene(text, "test");
+  const Scene sc = parse_paper_scene(text, "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   sim.begin_stage(sc.stages[0]);

@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <random>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
 
@@ -104,7 +105,7 @@ EnergyDiff energy_difference(const Thermo& a, const Thermo& b) {
 
 // Serial reference and its shadow, computed once for all backends.
 const ParityRun& serial_reference() {
-  static const Scene sc = parse_scene(kParityScene, "parity");
+  static const Scene sc = parse_paper_scene(kParityScene, "parity");
   static const HostSystem h = parity_system(sc);
   static const ParityRun r = run_parity<Kokkos::Serial>(sc, h);
   return r;
@@ -112,7 +113,7 @@ const ParityRun& serial_reference() {
 // The larger effect of the two round-off-sized kicks, per energy.
 const EnergyDiff& shadow_difference() {
   static const EnergyDiff d = [] {
-    const Scene sc = parse_scene(kParityScene, "parity");
+    const Scene sc = parse_paper_scene(kParityScene, "parity");
     const ParityRun a = run_parity<Kokkos::Serial>(sc, parity_system(sc, 1.0 + 1e-15, 1.0));
     const ParityRun b = run_parity<Kokkos::Serial>(sc, parity_system(sc, 1.0, 1.0 + 1e-15));
     const EnergyDiff da = energy_difference(serial_reference().final.thermo, a.final.thermo);
@@ -129,7 +130,7 @@ const EnergyDiff& shadow_difference() {
 CNTDEM_BACKEND_TEST_SUITE(BackendParityWithSerial);
 
 TYPED_TEST(BackendParityWithSerial, ForcesTorquesAndEnergiesAfter1000Steps) {
-  const Scene sc = parse_scene(kParityScene, "parity");
+  const Scene sc = parse_paper_scene(kParityScene, "parity");
   const HostSystem h = parity_system(sc);
   const ParityRun& ref = serial_reference();
   const ParityRun got = run_parity<TypeParam>(sc, h);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "params/tube_params.hpp"
 #include "scene_fixtures.hpp"
@@ -39,7 +40,7 @@ CNTDEM_BACKEND_TEST_SUITE(BeamTheory);
 
 TYPED_TEST(BeamTheory, AxialStretch) {
   const double F = 10.0;  // eV/A
-  const Scene sc = parse_scene(beam_scene("force", "[\"10 eV/A\", \"0 eV/A\", \"0 eV/A\"]"), "test");
+  const Scene sc = parse_paper_scene(beam_scene("force", "[\"10 eV/A\", \"0 eV/A\", \"0 eV/A\"]"), "test");
   const HostSystem h = build_system(sc);
   const HostState s = relax<TypeParam>(sc, h);
   const TubeParams p = paper_mwcnt();
@@ -51,7 +52,7 @@ TYPED_TEST(BeamTheory, AxialStretch) {
 
 TYPED_TEST(BeamTheory, CantileverTipDeflection) {
   const double F = 0.05;  // eV/A, deflection ~1% of the length
-  const Scene sc = parse_scene(beam_scene("force", "[\"0 eV/A\", \"0.05 eV/A\", \"0 eV/A\"]"), "test");
+  const Scene sc = parse_paper_scene(beam_scene("force", "[\"0 eV/A\", \"0.05 eV/A\", \"0 eV/A\"]"), "test");
   const HostSystem h = build_system(sc);
   const HostState s = relax<TypeParam>(sc, h);
   const TubeParams p = paper_mwcnt();
@@ -66,7 +67,7 @@ TYPED_TEST(BeamTheory, CantileverTipDeflection) {
 
 TYPED_TEST(BeamTheory, Torsion) {
   const double M = 10.0;  // eV
-  const Scene sc = parse_scene(beam_scene("moment", "[\"10 eV\", \"0 eV\", \"0 eV\"]"), "test");
+  const Scene sc = parse_paper_scene(beam_scene("moment", "[\"10 eV\", \"0 eV\", \"0 eV\"]"), "test");
   const HostSystem h = build_system(sc);
   const HostState s = relax<TypeParam>(sc, h);
   const TubeParams p = paper_mwcnt();

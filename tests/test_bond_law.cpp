@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "params/tube_params.hpp"
 #include "scene_fixtures.hpp"
@@ -61,7 +62,7 @@ CNTDEM_BACKEND_TEST_SUITE(BondNewton);
 
 TYPED_TEST(BondNewton, ForcesAndTorquesBalance) {
   using E = TypeParam;
-  const Scene sc = parse_scene(cntdem::testing::straight_tube_toml(40, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "test");
+  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(40, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "test");
   HostSystem h = build_system(sc);
   // random velocities and spins: after some steps the bonds carry every
   // kind of load (stretch, shear, twist, bend)

@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "params/tube_params.hpp"
 #include "parallel_bond_total.hpp"
@@ -212,7 +213,7 @@ CNTDEM_BACKEND_TEST_SUITE(BondTotalKernels);
 // momentum balance to round-off.
 TYPED_TEST(BondTotalKernels, ChainLoadsBalanceAndMatchTheLaw) {
   using E = TypeParam;
-  const Scene sc = parse_scene(cntdem::testing::straight_tube_toml(30, "\"bonds\"", "[bonds]\nformulation = \"total\"\n"
+  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(30, "\"bonds\"", "[bonds]\nformulation = \"total\"\n"
                                                                                   "[[stage]]\nsteps = 1\n"),
                                "test");
   const HostSystem h = build_system(sc);

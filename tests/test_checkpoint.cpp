@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "io/checkpoint_file.hpp"
 #include "run/runner.hpp"
@@ -158,7 +159,7 @@ CNTDEM_BACKEND_TEST_SUITE(Restart);
 
 // N steps + checkpoint file + N steps == 2N steps, bit for bit.
 TYPED_TEST(Restart, CheckpointFileContinuesBitwise) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   HostSystem h = build_system(sc);
   random_velocities<TypeParam>(h);
   const long N = 150;
@@ -210,7 +211,7 @@ TYPED_TEST(Restart, CheckpointFileContinuesBitwise) {
 // A Serial checkpoint continued on OpenMP (2 threads) gives the same bits as
 // the straight Serial run: force sums are in a fixed order on both.
 TEST(RestartAcrossBackends, SerialCheckpointContinuesBitwiseOnOpenMP) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   HostSystem h = build_system(sc);
   random_velocities<Kokkos::Serial>(h);
   Simulation<Kokkos::Serial> straight(sc, h), first(sc, h);
@@ -227,7 +228,7 @@ TEST(RestartAcrossBackends, SerialCheckpointContinuesBitwiseOnOpenMP) {
 
 // The first step (no force evaluation yet) is a valid restart point too.
 TYPED_TEST(Restart, CheckpointAtStepZero) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   HostSystem h = build_system(sc);
   random_velocities<TypeParam>(h);
   Simulation<TypeParam> straight(sc, h), first(sc, h);
@@ -253,7 +254,7 @@ TYPED_TEST(Restart, CheckpointAtStepZero) {
 // touch the physics) and every restart ends with the straight run's final
 // frame and energies, bit for bit.
 TEST(RestartRunner, RestartedRunsEndExactlyLikeTheStraightRun) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   const std::string base = temp_path("runner");
   fs::remove_all(base);
   nlohmann::json reference;
@@ -339,7 +340,7 @@ bool same(const io::CheckpointData& a, const io::CheckpointData& b) {
 }  // namespace
 
 TEST(CheckpointFile, MissingEmptyTruncatedForeign) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   const std::string p = temp_path("bad.h5");
   io::write_checkpoint(p, small_checkpoint(sc));
   const auto bytes = file_bytes(p);
@@ -362,7 +363,7 @@ TEST(CheckpointFile, MissingEmptyTruncatedForeign) {
 }
 
 TEST(CheckpointFile, WrongVersionIsRefused) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   const std::string p = temp_path("version.h5");
   io::CheckpointData c = small_checkpoint(sc);
   c.version = io::CheckpointData::kFormatVersion + 1;
@@ -376,7 +377,7 @@ TEST(CheckpointFile, WrongVersionIsRefused) {
 // padding, returns exactly the original content. It never returns altered
 // data, crashes or hangs.
 TEST(CheckpointFile, EveryCorruptionIsCaughtOrHarmless) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   const std::string p = temp_path("flip.h5");
   const io::CheckpointData original = small_checkpoint(sc);
   io::write_checkpoint(p, original);
@@ -403,7 +404,7 @@ TEST(CheckpointFile, EveryCorruptionIsCaughtOrHarmless) {
 // A failing write (here: the temporary name is taken by a folder) leaves the
 // previous checkpoint untouched.
 TEST(CheckpointFile, FailedWriteKeepsThePreviousCheckpoint) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   const std::string p = temp_path("atomic.h5");
   const io::CheckpointData c = small_checkpoint(sc);
   io::write_checkpoint(p, c);
@@ -420,7 +421,7 @@ TEST(CheckpointFile, FailedWriteKeepsThePreviousCheckpoint) {
 // refused before the output folder is touched: a previous run there keeps
 // every file.
 TEST(CheckpointFile, WrongSceneOrStateIsRefusedAndNothingIsLost) {
-  const Scene sc = parse_scene(kScene, "restart.toml");
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
   const std::string dir = temp_path("keep");
   fs::remove_all(dir);
   const auto rec = run_scene(sc, quiet_run(dir));
@@ -431,7 +432,7 @@ TEST(CheckpointFile, WrongSceneOrStateIsRefusedAndNothingIsLost) {
 
   std::string other_text = kScene;
   other_text.replace(other_text.find("steps = 200"), 11, "steps = 300");
-  const Scene other = parse_scene(other_text, "other.toml");
+  const Scene other = parse_paper_scene(other_text, "other.toml");
   RunOptions r = quiet_run(dir);
   r.restart = ck;
   try {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "paper_scene.hpp"
 #include "run/runner.hpp"
 #include "scene/scene.hpp"
 
@@ -23,7 +24,7 @@ TEST(FailedRun, LeavesReadableOutputs) {
       "[[stage]]\nsteps = 100000\n"
       "  [[stage.action]]\n  type = \"force\"\n  group = \"tip\"\n  value = [\"1 eV/A\", \"0.5 eV/A\", \"0 eV/A\"]\n"
       "[output]\nframe_every = 20\nthermo_every = 20\nlammps_dump = false\n";
-  const Scene sc = parse_scene(text, "unstable.toml");
+  const Scene sc = parse_paper_scene(text, "unstable.toml");
   RunOptions opts;
   opts.out_dir = (std::filesystem::temp_directory_path() / "cntdem_failed_run").string();
   opts.backend = "serial";

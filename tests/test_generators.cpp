@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 
+#include "paper_scene.hpp"
 #include "build/host_system.hpp"
 #include "scene/scene.hpp"
 #include "vdw_law.hpp"
@@ -24,7 +25,7 @@ Scene generator_scene(const std::string& type, long elements, unsigned long long
                            "[generator]\ntype = \"" + type + "\"\nelements = " + std::to_string(elements) +
                            "\nseed = " + std::to_string(seed) + "\npreset = \"paper-mwcnt\"\n" + extra +
                            "[[stage]]\nsteps = 1\n";
-  return parse_scene(text, "generator-test.toml");
+  return parse_paper_scene(text, "generator-test.toml");
 }
 
 HostSystem generate(const std::string& type, long elements, unsigned long long seed = 7, const std::string& extra = "") {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "paper_scene.hpp"
 #include "analysis/ring_analysis.hpp"
 #include "backend_harness.hpp"
 #include "dynamics_fixtures.hpp"
@@ -80,16 +81,16 @@ TYPED_TEST(VelocityVerlet, SecondOrderConvergence) {
 
 TEST(SceneKeys, IntegratorFormulationAndFireAreValidated) {
   const std::string base = straight_tube_toml(5, "\"bonds\"");
-  EXPECT_THROW(parse_scene(base + "[time]\nintegrator = \"rk4\"\n[[stage]]\nsteps = 1\n", "t.toml"), SceneError);
-  EXPECT_THROW(parse_scene(base + "[bonds]\nformulation = \"exact\"\n[[stage]]\nsteps = 1\n", "t.toml"), SceneError);
-  EXPECT_THROW(parse_scene(base + "[[stage]]\nsteps = 1\nmethod = \"cg\"\n", "t.toml"), SceneError);
+  EXPECT_THROW(parse_paper_scene(base + "[time]\nintegrator = \"rk4\"\n[[stage]]\nsteps = 1\n", "t.toml"), SceneError);
+  EXPECT_THROW(parse_paper_scene(base + "[bonds]\nformulation = \"exact\"\n[[stage]]\nsteps = 1\n", "t.toml"), SceneError);
+  EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"cg\"\n", "t.toml"), SceneError);
   // FIRE parameters only for FIRE stages, in range, known keys
-  EXPECT_THROW(parse_scene(base + "[[stage]]\nsteps = 1\n[stage.fire]\ndt_max = 1.0\n", "t.toml"), SceneError);
-  EXPECT_THROW(parse_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 5.0\n", "t.toml"),
+  EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\n[stage.fire]\ndt_max = 1.0\n", "t.toml"), SceneError);
+  EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 5.0\n", "t.toml"),
                SceneError);
-  EXPECT_THROW(parse_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\nbeta = 1\n", "t.toml"),
+  EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\nbeta = 1\n", "t.toml"),
                SceneError);
-  const Scene ok = parse_scene(base +
+  const Scene ok = parse_paper_scene(base +
                                    "[time]\nintegrator = \"velocity_verlet\"\n[bonds]\nformulation = \"total\"\n"
                                    "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 0.9\nn_delay = 3\n",
                                "t.toml");
@@ -100,11 +101,11 @@ TEST(SceneKeys, IntegratorFormulationAndFireAreValidated) {
   EXPECT_EQ(ok.stages[0].fire.n_delay, 3);
   // a FIRE stage takes no damping and no prescribed motion
   const std::string grp = "[[group]]\nname = \"g\"\ntube = \"t\"\nelements = [0, 0]\n";
-  EXPECT_THROW(parse_scene(straight_tube_toml(5, "\"bonds\", \"local_damping\"") +
+  EXPECT_THROW(parse_paper_scene(straight_tube_toml(5, "\"bonds\", \"local_damping\"") +
                                "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.damping]\nlocal_alpha = 0.5\n",
                            "t.toml"),
                SceneError);
-  EXPECT_THROW(parse_scene(base + grp +
+  EXPECT_THROW(parse_paper_scene(base + grp +
                                "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[[stage.action]]\ntype = \"velocity\"\n"
                                "group = \"g\"\nvalue = [\"1 A/ps\", \"0 A/ps\", \"0 A/ps\"]\n",
                            "t.toml"),
@@ -126,7 +127,7 @@ double relax_two_tubes(const std::string& formulation, const std::string& stage_
       "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 21\ncenter = [\"0 A\", \"30 A\", \"0 A\"]\n"
       "[bonds]\nformulation = \"" + formulation + "\"\n[vdw]\nskin = \"5 A\"\n[damping]\nlocal_alpha = 0.7\n"
       "[[stage]]\nsteps = " + std::to_string(steps) + "\n" + stage_lines;
-  const Scene sc = parse_scene(text, "two.toml");
+  const Scene sc = parse_paper_scene(text, "two.toml");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   run_stages(sim);
@@ -151,7 +152,7 @@ double relax_loaded_beam(const std::string& formulation, const std::string& stag
       "[[stage.action]]\ntype = \"fix\"\ngroup = \"clamp\"\n"
       "[[stage.action]]\ntype = \"force\"\ngroup = \"tip\"\nvalue = [\"0 eV/A\", \"0.5 eV/A\", \"0.2 eV/A\"]\n"
       "[[stage.action]]\ntype = \"moment\"\ngroup = \"tip\"\nvalue = [\"20 eV\", \"10 eV\", \"0 eV\"]\n";
-  const Scene sc = parse_scene(text, "beam.toml");
+  const Scene sc = parse_paper_scene(text, "beam.toml");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   run_stages(sim);

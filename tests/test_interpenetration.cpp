@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
 
@@ -93,7 +94,7 @@ CNTDEM_BACKEND_TEST_SUITE(Interpenetration);
 // Relaxed with PFC local damping (how a scene with created overlaps is
 // settled), they are pushed out of each other into adhesive contact.
 TYPED_TEST(Interpenetration, CrossingTubesArePushedApartWithFiniteForces) {
-  const Scene sc = parse_scene(two_tubes("[\"0 A\", \"0 A\", \"5 A\"]", "[0.0, 1.0, 0.0]", "[damping]\nlocal_alpha = 0.7\n"),
+  const Scene sc = parse_paper_scene(two_tubes("[\"0 A\", \"0 A\", \"5 A\"]", "[0.0, 1.0, 0.0]", "[damping]\nlocal_alpha = 0.7\n"),
                                "crossing");
   const HostSystem h = build_system(sc);
   const double r = h.types[0].tube_radius;
@@ -130,7 +131,7 @@ TYPED_TEST(Interpenetration, CrossingTubesArePushedApartWithFiniteForces) {
 // other's range finite.
 TYPED_TEST(Interpenetration, UndampedCrossingSeparatesFinite) {
   for (const char* z : {"5 A", "10 A", "18 A"}) {
-    const Scene sc = parse_scene(two_tubes(std::string("[\"0 A\", \"0 A\", \"") + z + "\"]", "[0.0, 1.0, 0.0]"), z);
+    const Scene sc = parse_paper_scene(two_tubes(std::string("[\"0 A\", \"0 A\", \"") + z + "\"]", "[0.0, 1.0, 0.0]"), z);
     const HostSystem h = build_system(sc);
     const double cutoff = h.types[0].cutoff;
     Simulation<TypeParam> sim(sc, h);
@@ -154,7 +155,7 @@ TYPED_TEST(Interpenetration, UndampedCrossingSeparatesFinite) {
 // force for that pair, never NaN (by symmetry these tubes cannot separate
 // along z, so only finiteness is asserted).
 TYPED_TEST(Interpenetration, CoincidentCentresGiveFiniteForces) {
-  const Scene sc = parse_scene(two_tubes("[\"0 A\", \"0 A\", \"0 A\"]", "[0.0, 1.0, 0.0]"), "coincident");
+  const Scene sc = parse_paper_scene(two_tubes("[\"0 A\", \"0 A\", \"0 A\"]", "[0.0, 1.0, 0.0]"), "coincident");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   const Track t = run(sim, 21, 500, 10, [](auto&, const HostState&) { return false; });
@@ -175,7 +176,7 @@ TYPED_TEST(Interpenetration, HeadOnImpactAtTenTimesThermalSpeed) {
     double times_thermal;
   } cases[] = {{"crossed", "[0.0, 1.0, 0.0]", 10}, {"parallel", "[1.0, 0.0, 0.0]", 10}, {"crossed-fast", "[0.0, 1.0, 0.0]", 100}};
   for (const Case& c : cases) {
-    const Scene sc = parse_scene(two_tubes("[\"0 A\", \"0 A\", \"60 A\"]", c.direction), c.name);
+    const Scene sc = parse_paper_scene(two_tubes("[\"0 A\", \"0 A\", \"60 A\"]", c.direction), c.name);
     HostSystem h = build_system(sc);
     const double r = h.types[0].tube_radius, cutoff = h.types[0].cutoff;
     const double v = c.times_thermal * thermal_speed(h.types[0].mass, 300.0);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "io/checkpoint_file.hpp"
 #include "run/runner.hpp"
@@ -60,7 +61,7 @@ long frames_in(const std::string& h5) {
 
 // Through the runner, for each effect the pipeline has.
 TEST(NanTrap, InjectedNaNIsTracedToElementStepAndEffect) {
-  const Scene sc = parse_scene(kScene, "nan.toml");
+  const Scene sc = parse_paper_scene(kScene, "nan.toml");
   const long inject_step = 137;
   for (const std::string effect : {"bonds", "vdw", "actions", "integration"}) {
     const std::string dir = testing_support::scratch_path("nan_" + effect);
@@ -123,7 +124,7 @@ TEST(NanTrap, InjectedNaNIsTracedToElementStepAndEffect) {
 TEST(NanTrap, CheckIntervalIsASceneSetting) {
   std::string text = kScene;
   text.replace(text.find("thermo_every = 50"), 17, "thermo_every = 50\ncheck_every = 7");
-  const Scene sc = parse_scene(text, "nan7.toml");
+  const Scene sc = parse_paper_scene(text, "nan7.toml");
   ASSERT_EQ(sc.output.check_every, 7);
   const std::string dir = testing_support::scratch_path("nan_check7");
   fs::remove_all(dir);
@@ -144,7 +145,7 @@ CNTDEM_BACKEND_TEST_SUITE(NanTrapTrace);
 // The replay itself, on every backend: restored to the last good state, it
 // finds the element, the step and the effect.
 TYPED_TEST(NanTrapTrace, ReplayFindsTheOrigin) {
-  const Scene sc = parse_scene(kScene, "nan.toml");
+  const Scene sc = parse_paper_scene(kScene, "nan.toml");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   sim.inject_fault({71, 4, "vdw"});
@@ -189,7 +190,7 @@ TEST(NanTrap, RealBlowUpIsTraced) {
       "[[stage]]\nsteps = 100000\n"
       "  [[stage.action]]\n  type = \"force\"\n  group = \"tip\"\n  value = [\"1 eV/A\", \"0.5 eV/A\", \"0 eV/A\"]\n"
       "[output]\nthermo_every = 20\nh5md = false\nlammps_dump = false\n";
-  const Scene sc = parse_scene(text, "unstable.toml");
+  const Scene sc = parse_paper_scene(text, "unstable.toml");
   const std::string dir = testing_support::scratch_path("nan_real");
   fs::remove_all(dir);
   EXPECT_THROW(run_scene(sc, options(dir)), std::runtime_error);

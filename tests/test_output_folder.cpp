@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "paper_scene.hpp"
 #include "run/runner.hpp"
 #include "run/runner_impl.hpp"
 #include "scene/scene.hpp"
@@ -27,7 +28,7 @@ std::string tube(const std::string& body) { return "[[tube]]\n" + body + "\n"; }
 
 // A bend whose overlap exceeds the tube is refused before the run starts.
 TEST(OutputFolder, BadProtocolIsRefusedBeforeAnyOutput) {
-  const Scene sc = parse_scene(kHead + tube("name = \"t\"\npreset = \"paper-mwcnt\"\nelements = 10") +
+  const Scene sc = parse_paper_scene(kHead + tube("name = \"t\"\npreset = \"paper-mwcnt\"\nelements = 10") +
                                    "[[stage]]\nsteps = 10\n[[stage.action]]\ntype = \"bend_loop\"\ntube = \"t\"\n"
                                    "overlap = \"1 um\"\nlayer_gap = \"24 A\"\n",
                                "bend.toml");
@@ -78,7 +79,7 @@ TEST(OutputFolder, ReadOnlyFolderIsRefusedBeforeTheRun) {
 
 // --out pointing at a previous run: its files move to previous.N untouched.
 TEST(OutputFolder, PreviousRunIsKept) {
-  const Scene sc = parse_scene(kGood, "good.toml");
+  const Scene sc = parse_paper_scene(kGood, "good.toml");
   const auto dir = std::filesystem::path(testing_support::scratch_path("previous"));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "paper_scene.hpp"
 #include "build/host_system.hpp"
 #include "params/chirality.hpp"
 #include "params/constants.hpp"
@@ -382,7 +383,7 @@ TEST(Builders, PresetAtOtherCoarseGrainingLevels) {
 
 // A scene's cells_per_element reaches the preset (it used to be ignored for presets).
 TEST(Builders, SceneCellsPerElementReachesThePreset) {
-  const Scene sc = parse_scene(
+  const Scene sc = parse_paper_scene(
       "[scene]\nname='cg'\neffects=['bonds']\n[[tube]]\npreset='paper-mwcnt'\ncells_per_element=4\nelements=3\n"
       "[[stage]]\nsteps=1\n",
       "cg.toml");

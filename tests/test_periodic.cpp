@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <random>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
 
@@ -65,8 +66,8 @@ double image(double d, double L) { return d - L * std::floor(d / L + 0.5); }
 CNTDEM_BACKEND_TEST_SUITE(Periodic);
 
 TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
-  const Scene open = parse_scene(crossing_tubes(false), "open");
-  const Scene periodic = parse_scene(crossing_tubes(true), "periodic");
+  const Scene open = parse_paper_scene(crossing_tubes(false), "open");
+  const Scene periodic = parse_paper_scene(crossing_tubes(true), "periodic");
   HostSystem ha = build_system(open), hb = build_system(periodic);
   set_motion(ha, 5, 2.0);
   set_motion(hb, 5, 2.0);
@@ -104,8 +105,8 @@ TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
 
 TYPED_TEST(Periodic, RunWithFoldingAtRebuildsTracksTheUnwrappedRun) {
   // a 1 A skin rebuilds (and folds) the periodic copy often
-  const Scene open = parse_scene(crossing_tubes(false, "1 A"), "open");
-  const Scene periodic = parse_scene(crossing_tubes(true, "1 A"), "periodic");
+  const Scene open = parse_paper_scene(crossing_tubes(false, "1 A"), "open");
+  const Scene periodic = parse_paper_scene(crossing_tubes(true, "1 A"), "periodic");
   HostSystem ha = build_system(open), hb = build_system(periodic);
   set_motion(ha, 9, 1.0);
   set_motion(hb, 9, 1.0);
@@ -138,7 +139,7 @@ TYPED_TEST(Periodic, GeneratedFilmAndBundleRun) {
   for (const char* type : {"film", "bundle"}) {
     const std::string text = std::string("[scene]\nname = \"g\"\neffects = [\"bonds\", \"vdw\", \"local_damping\"]\n") +
                              "[generator]\ntype = \"" + type + "\"\nelements = 1000\n[[stage]]\nsteps = 30\n";
-    const Scene sc = parse_scene(text, "gen");
+    const Scene sc = parse_paper_scene(text, "gen");
     const HostSystem h = build_system(sc);
     Simulation<TypeParam> sim(sc, h);
     cntdem::testing::run_stages(sim);
@@ -155,7 +156,7 @@ TYPED_TEST(Periodic, BoxShorterThanTwiceTheListRadiusIsRefused) {
       cntdem::testing::straight_tube_toml(10, "\"bonds\", \"vdw\"",
                                           "[box]\nsize = [\"100 A\", \"300 A\", \"300 A\"]\nperiodic = [\"x\"]\n"
                                           "[[stage]]\nsteps = 1\n");
-  const Scene sc = parse_scene(text, "small.toml");
+  const Scene sc = parse_paper_scene(text, "small.toml");
   const HostSystem h = build_system(sc);
   try {
     Simulation<TypeParam> sim(sc, h);

@@ -3,6 +3,7 @@
 // kernels.
 #include <gtest/gtest.h>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
 
@@ -11,7 +12,7 @@ using namespace cntdem;
 CNTDEM_BACKEND_TEST_SUITE(Pipeline);
 
 TYPED_TEST(Pipeline, BondsOnlySceneNeverBuildsACellList) {
-  const Scene sc = parse_scene(cntdem::testing::straight_tube_toml(50, "\"bonds\"", "[[stage]]\nsteps = 10\n"), "test");
+  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(50, "\"bonds\"", "[[stage]]\nsteps = 10\n"), "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   cntdem::testing::run_stages(sim);
@@ -26,7 +27,7 @@ TYPED_TEST(Pipeline, BondsOnlySceneNeverBuildsACellList) {
 }
 
 TYPED_TEST(Pipeline, VdwSceneBuildsNeighborsAndDampingRunsItsKernel) {
-  const Scene sc = parse_scene(
+  const Scene sc = parse_paper_scene(
       cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"), "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <random>
 
+#include "paper_scene.hpp"
 #include "analysis/vdw_probe.hpp"
 #include "backend_harness.hpp"
 #include "bond_forces.hpp"
@@ -30,7 +31,7 @@ const char* kMixed = "\n[precision]\nforces = \"mixed\"\n";
 
 std::string error_of(const std::string& text) {
   try {
-    parse_scene(text, "prec.toml");
+    parse_paper_scene(text, "prec.toml");
   } catch (const SceneError& e) {
     return e.what();
   }
@@ -86,10 +87,10 @@ void deform(const SystemState<E>& s, unsigned seed) {
 
 TEST(PrecisionScene, DefaultIsDoubleAndMixedIsRead) {
   const std::string base = straight_tube_toml(4, "\"bonds\"", "[[stage]]\nsteps = 1\n");
-  EXPECT_EQ(parse_scene(base, "t").precision.forces, "double");
-  EXPECT_EQ(parse_scene(base + kMixed, "t").precision.forces, "mixed");
-  EXPECT_EQ(parse_scene(base + "[precision]\nforces = \"double\"\n", "t").precision.forces, "double");
-  EXPECT_EQ(parse_scene(base, "t", {"precision.forces=\"mixed\""}).precision.forces, "mixed");
+  EXPECT_EQ(parse_paper_scene(base, "t").precision.forces, "double");
+  EXPECT_EQ(parse_paper_scene(base + kMixed, "t").precision.forces, "mixed");
+  EXPECT_EQ(parse_paper_scene(base + "[precision]\nforces = \"double\"\n", "t").precision.forces, "double");
+  EXPECT_EQ(parse_paper_scene(base, "t", {"precision.forces=\"mixed\""}).precision.forces, "mixed");
 }
 
 TEST(PrecisionScene, BadValuesNameFileKeyAndAllowedValues) {
@@ -233,7 +234,7 @@ CNTDEM_BACKEND_TEST_SUITE(MixedPrecision);
 
 TYPED_TEST(MixedPrecision, TotalBondLoadsAgreeWithDouble) {
   using E = TypeParam;
-  const Scene sc = parse_scene(straight_tube_toml(12, "\"bonds\"", "[bonds]\nformulation = \"total\"\n[[stage]]\nsteps = 1\n"), "t");
+  const Scene sc = parse_paper_scene(straight_tube_toml(12, "\"bonds\"", "[bonds]\nformulation = \"total\"\n[[stage]]\nsteps = 1\n"), "t");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   const SystemState<E>& s = sim.state();
@@ -255,7 +256,7 @@ TYPED_TEST(MixedPrecision, TotalBondLoadsAgreeWithDouble) {
 
 TYPED_TEST(MixedPrecision, IncrementalBondLoadsAgreeWithDouble) {
   using E = TypeParam;
-  const Scene sc = parse_scene(straight_tube_toml(12, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "t");
+  const Scene sc = parse_paper_scene(straight_tube_toml(12, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "t");
   HostSystem h = build_system(sc);
   std::mt19937 rng(5);
   std::normal_distribution<double> nd(0, 1);
@@ -291,7 +292,7 @@ TYPED_TEST(MixedPrecision, VdwForcesAgreeWithDoubleForEveryKnob) {
         k.rule = rule, k.energy = energy, k.cutoff = cutoff;
         // crossing at 35 degrees, 23.5 A apart (inside the well's repulsive side), offset 1.37 A
         const std::string text = two_tube_scene(k, 24, 24, 23.5, 1.37, 35);
-        const Scene sd = parse_scene(text, "t"), sm = parse_scene(text + kMixed, "t");
+        const Scene sd = parse_paper_scene(text, "t"), sm = parse_paper_scene(text + kMixed, "t");
         const HostSystem h = build_system(sd);
         VdwProbe<E> pd(sd, h), pm(sm, h);
         double Ed, Em;
@@ -394,7 +395,7 @@ TEST(MixedPrecisionParity, OpenMPEqualsSerialBitwiseAfter200Steps) {
       "[[tube]]\nname = \"c\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"0.7 A\", \"12 A\", \"23.6 A\"]\n"
       "direction = [0.766, 0.643, 0.0]\n[damping]\nlocal_alpha = 0.3\n[[stage]]\nsteps = 200\n";
   for (const char* models : {"", "[bonds]\nformulation = \"total\"\n[vdw]\nrule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\n"}) {
-    const Scene sc = parse_scene(three_tubes + models + kMixed, "parity");
+    const Scene sc = parse_paper_scene(three_tubes + models + kMixed, "parity");
     HostSystem h = build_system(sc);
     std::mt19937 rng(7);
     std::normal_distribution<double> nd(0, 1);
@@ -438,7 +439,7 @@ const char* kTwoTubesRelax =
 }  // namespace
 
 TEST(MixedPrecisionRefusal, RelaxationToleranceBelowTheFloatFloor) {
-  const Scene probe = parse_scene(std::string(kTwoTubesRelax) + "[[stage]]\nsteps = 10\n" + kMixed, "relax.toml");
+  const Scene probe = parse_paper_scene(std::string(kTwoTubesRelax) + "[[stage]]\nsteps = 10\n" + kMixed, "relax.toml");
   const double floor = mixed_residual_floor(probe, build_system(probe), 0);
   // vdW pair parts at the well dominate here: gamma * 2 S_vdw, of order 1e-6 eV/A
   EXPECT_GT(floor, 1e-7);
@@ -446,7 +447,7 @@ TEST(MixedPrecisionRefusal, RelaxationToleranceBelowTheFloatFloor) {
   auto scene = [&](double tol, const char* precision) {
     char stage[160];
     std::snprintf(stage, sizeof stage, "[[stage]]\nsteps = 10\nuntil_max_force = \"%.6g eV/A\"\n", tol);
-    return parse_scene(std::string(kTwoTubesRelax) + stage + "\n[precision]\nforces = \"" + precision + "\"\n",
+    return parse_paper_scene(std::string(kTwoTubesRelax) + stage + "\n[precision]\nforces = \"" + precision + "\"\n",
                        "relax.toml");
   };
   const std::string e = refusal(scene(0.5 * floor, "mixed"));
@@ -485,7 +486,7 @@ TYPED_TEST(MixedPrecisionFloor, ResidualAtAContactIsResolvedToTheFloor) {
         "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 12\n"
         "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\n" + std::string(centre) +
         "[[stage]]\nsteps = 1\n";
-    const Scene sd = parse_scene(text, "t"), sm = parse_scene(text + kMixed, "t");
+    const Scene sd = parse_paper_scene(text, "t"), sm = parse_paper_scene(text + kMixed, "t");
     const HostSystem h = build_system(sd);
     Simulation<E> a(sd, h), b(sm, h);
     a.compute_forces();
@@ -506,7 +507,7 @@ TEST(MixedPrecisionRefusal, UndampedStepFarBelowCritical) {
   auto scene = [&](double fraction, const char* effects) {
     char time[96];
     std::snprintf(time, sizeof time, "[time]\ndt = \"%.17g ps\"\n", fraction * dtc);
-    return parse_scene(straight_tube_toml(8, effects, std::string(time) + "[[stage]]\nsteps = 10\n") + kMixed,
+    return parse_paper_scene(straight_tube_toml(8, effects, std::string(time) + "[[stage]]\nsteps = 10\n") + kMixed,
                        "tiny_dt.toml");
   };
   EXPECT_NEAR(mixed_min_step_fraction(), 1.2e-3, 1e-4);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
 
@@ -59,7 +60,7 @@ void compare(const nlohmann::json& ref, const nlohmann::json& got, double rel) {
 CNTDEM_BACKEND_TEST_SUITE(ShortRunReference);
 
 TYPED_TEST(ShortRunReference, MatchesStoredEnergiesForcesTorques) {
-  const Scene sc = parse_scene(kScene, "reference");
+  const Scene sc = parse_paper_scene(kScene, "reference");
   HostSystem h = build_system(sc);
   std::mt19937 rng(2024);
   std::normal_distribution<double> nd(0, 1);
@@ -95,7 +96,7 @@ TYPED_TEST(ShortRunReference, MatchesStoredEnergiesForcesTorques) {
 // Force sums are gathered per element in a fixed order (no atomics), so the
 // threaded backend reproduces the serial one bit for bit, step after step.
 TEST(BackendParity, OpenMPEqualsSerialBitwiseAfter200Steps) {
-  const Scene sc = parse_scene(kScene, "reference");
+  const Scene sc = parse_paper_scene(kScene, "reference");
   HostSystem h = build_system(sc);
   std::mt19937 rng(7);
   std::normal_distribution<double> nd(0, 1);

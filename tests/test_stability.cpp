@@ -15,6 +15,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "run/runner.hpp"
 #include "stability_cases.hpp"
@@ -189,7 +190,7 @@ TEST(TimeStepRun, GuardStopsTheRunWithARecord) {
       "[[stage]]\nsteps = 100000\n"
       "  [[stage.action]]\n  type = \"force\"\n  group = \"tip\"\n  value = [\"1 eV/A\", \"0.5 eV/A\", \"0 eV/A\"]\n"
       "[output]\nframe_every = 20\nthermo_every = 20\nlammps_dump = false\nh5md = false\n";
-  const Scene sc = parse_scene(text, "too_big_dt.toml");
+  const Scene sc = parse_paper_scene(text, "too_big_dt.toml");
   RunOptions opts;
   opts.out_dir = (std::filesystem::temp_directory_path() / "cntdem_guard_run").string();
   opts.backend = "serial";

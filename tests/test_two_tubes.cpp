@@ -2,6 +2,7 @@
 // Eq. (1) equilibrium centre distance L0 = r (2 + D0).
 #include <gtest/gtest.h>
 
+#include "paper_scene.hpp"
 #include "analysis/ring_analysis.hpp"
 #include "backend_harness.hpp"
 #include "scene_fixtures.hpp"
@@ -16,7 +17,7 @@ TYPED_TEST(TwoTubes, SettleAtEq1Equilibrium) {
       "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 21\n"
       "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 21\ncenter = [\"0 A\", \"30 A\", \"0 A\"]\n"
       "[[stage]]\nsteps = 100000\nmin_steps = 1000\nuntil_max_force = \"1e-6 eV/A\"\n";
-  const Scene sc = parse_scene(text, "test");
+  const Scene sc = parse_paper_scene(text, "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   cntdem::testing::run_stages(sim);

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <random>
 
+#include "paper_scene.hpp"
 #include "analysis/vdw_probe.hpp"
 #include "backend_harness.hpp"
 #include "params/vdw_integrals.hpp"
@@ -209,7 +210,7 @@ TYPED_TEST(VdwModels, ForcesAreMinusGradientAndBalanceForEveryKnob) {
   // Two tubes crossing at 35 degrees, 24.3 A apart, offset 1.37 A: no nearest-rule tie and no pair
   // (or, for multi, no perpendicular distance) within 1e-3 A of the hard cutoff.
   for (const VdwKnobs& k : all_knobs()) {
-    const Scene sc = parse_scene(two_tube_scene(k, 24, 24, 24.3, 1.37, 35), "test");
+    const Scene sc = parse_paper_scene(two_tube_scene(k, 24, 24, 24.3, 1.37, 35), "test");
     const HostSystem h = build_system(sc);
     VdwProbe<E> probe(sc, h);
     double E0;
@@ -259,7 +260,7 @@ TYPED_TEST(VdwModels, MultiRuleForcesAcrossBentAndStretchedChains) {
   VdwKnobs k;
   k.rule = "multi";
   k.cutoff = "tapered";
-  const Scene sc = parse_scene(two_tube_scene(k, 20, 20, 23.5, 0.6, 12), "test");
+  const Scene sc = parse_paper_scene(two_tube_scene(k, 20, 20, 23.5, 0.6, 12), "test");
   const HostSystem h = build_system(sc);
   std::vector<double> x = h.x;
   std::mt19937 rng(11);
@@ -365,7 +366,7 @@ TYPED_TEST(VdwModels, MultiRuleSymmetricUnderTubeExchange) {
   VdwKnobs k;
   k.rule = "multi";
   k.energy = "eq2";
-  const Scene sc = parse_scene(two_tube_scene(k, 18, 26, 24.0, 2.1, 40), "test");
+  const Scene sc = parse_paper_scene(two_tube_scene(k, 18, 26, 24.0, 2.1, 40), "test");
   const HostSystem h = build_system(sc);
   // swap: elements of b first, then a
   std::string text = "[scene]\nname = \"x\"\neffects = [\"vdw\"]\n"
@@ -374,7 +375,7 @@ TYPED_TEST(VdwModels, MultiRuleSymmetricUnderTubeExchange) {
                      std::to_string(std::cos(40 * M_PI / 180)) + ", 0.0, " + std::to_string(std::sin(40 * M_PI / 180)) +
                      "]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 18\n" + k.toml() +
                      "[[stage]]\nsteps = 1\n";
-  const Scene sw = parse_scene(text, "test");
+  const Scene sw = parse_paper_scene(text, "test");
   const HostSystem hs = build_system(sw);
   // use exactly the same coordinates, reordered
   std::vector<double> xs;
@@ -407,7 +408,7 @@ TYPED_TEST(VdwModels, ParallelTubesBalanceAtTheLawsEquilibrium) {
   k.rule = "multi";
   k.energy = "eq2";
   auto pull = [&](double L) {  // y force on the short tube (elements [0, 12)), eV/A
-    const Scene sc = parse_scene(two_tube_scene(k, 12, 40, L, 0.8, 0), "test");
+    const Scene sc = parse_paper_scene(two_tube_scene(k, 12, 40, L, 0.8, 0), "test");
     const HostSystem h = build_system(sc);
     VdwProbe<E> probe(sc, h);
     std::vector<double> F;
@@ -434,7 +435,7 @@ TEST(VdwModelsParity, MultiRuleOpenMPEqualsSerialBitwise) {
       "direction = [0.766, 0.643, 0.0]\n"
       "[vdw]\nrule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\n"
       "[damping]\nlocal_alpha = 0.3\n[[stage]]\nsteps = 100\n";
-  const Scene sc = parse_scene(text, "parity");
+  const Scene sc = parse_paper_scene(text, "parity");
   HostSystem h = build_system(sc);
   std::mt19937 rng(5);
   std::normal_distribution<double> nd(0, 1);
@@ -463,16 +464,16 @@ TEST(VdwModelsScene, KeysAreValidated) {
     return "[scene]\nname = \"t\"\neffects = [\"vdw\"]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 4\n"
            "[vdw]\n" + vdw + "[[stage]]\nsteps = 1\n";
   };
-  const Scene d = parse_scene(scene(""), "ok.toml");
+  const Scene d = parse_paper_scene(scene(""), "ok.toml");
   EXPECT_EQ(d.vdw.rule, "nearest");  // the paper's choices are the defaults
   EXPECT_EQ(d.vdw.energy, "eq1");
   EXPECT_EQ(d.vdw.cutoff, "hard");
-  const Scene t = parse_scene(scene("rule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\ntaper_width = \"8 A\"\n"), "ok.toml");
+  const Scene t = parse_paper_scene(scene("rule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\ntaper_width = \"8 A\"\n"), "ok.toml");
   EXPECT_EQ(t.vdw.rule, "multi");
   EXPECT_DOUBLE_EQ(t.vdw.taper_width, 8.0);
   auto fails_with = [&](const std::string& vdw, const std::string& what) {
     try {
-      parse_scene(scene(vdw), "bad.toml");
+      parse_paper_scene(scene(vdw), "bad.toml");
       ADD_FAILURE() << "accepted: " << vdw;
     } catch (const SceneError& e) {
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
@@ -484,7 +485,7 @@ TEST(VdwModelsScene, KeysAreValidated) {
   fails_with("taper_width = \"5 A\"\n", "'vdw.taper_width': given but cutoff is not \"tapered\"");
   fails_with("cutoff = \"tapered\"\ntaper_width = 5\n", "needs a unit");
   // the upper end depends on the tube: checked when the model is built
-  const Scene wide = parse_scene(scene("cutoff = \"tapered\"\ntaper_width = \"30 A\"\n"), "wide.toml");
+  const Scene wide = parse_paper_scene(scene("cutoff = \"tapered\"\ntaper_width = \"30 A\"\n"), "wide.toml");
   const HostSystem h = build_system(wide);
   try {
     Simulation<Kokkos::DefaultHostExecutionSpace> sim(wide, h);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "params/tube_params.hpp"
 #include "scene_fixtures.hpp"
@@ -38,7 +39,7 @@ CNTDEM_BACKEND_TEST_SUITE(VdwNearestRule);
 TYPED_TEST(VdwNearestRule, AlignedTubesOnePairPerElement) {
   using E = TypeParam;
   const double L = 25.0;
-  const Scene sc = parse_scene(two_tubes(L, 0, 0), "test");
+  const Scene sc = parse_paper_scene(two_tubes(L, 0, 0), "test");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   sim.compute_forces();
@@ -50,7 +51,7 @@ TYPED_TEST(VdwNearestRule, AlignedTubesOnePairPerElement) {
 TYPED_TEST(VdwNearestRule, ForcesAreMinusGradientAndBalance) {
   using E = TypeParam;
   // crossing tubes at 35 degrees, offset so no pair sits at a switching tie
-  const Scene sc = parse_scene(two_tubes(24.3, 35, 1.37), "test");
+  const Scene sc = parse_paper_scene(two_tubes(24.3, 35, 1.37), "test");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   sim.compute_forces();
@@ -147,7 +148,7 @@ std::string generated_vdw_scene(const std::string& type, int elements, int tube_
 // the minimum image) against the definition: same choices, forces to round-off.
 template <class E>
 void expect_matches_host_definition(const std::string& text, int min_choices_seen) {
-  const Scene sc = parse_scene(text, "test");
+  const Scene sc = parse_paper_scene(text, "test");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   sim.compute_forces();

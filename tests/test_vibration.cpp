@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "paper_scene.hpp"
 #include "analysis/vibration_analysis.hpp"
 #include "analysis/vibration_report.hpp"
 #include "backend_harness.hpp"
@@ -120,7 +121,7 @@ CNTDEM_BACKEND_TEST_SUITE(Vibration);
 
 TYPED_TEST(Vibration, CantileverSwingsAtTheChainsNormalMode) {
   const int n = 21;
-  const Scene sc = parse_scene(vibration_scene(n, 9000), "vibration-test");
+  const Scene sc = parse_paper_scene(vibration_scene(n, 9000), "vibration-test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   auto series = vibration_series_for(sc, h);

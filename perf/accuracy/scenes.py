@@ -51,6 +51,9 @@ def to_toml(sc):
     out = []
     for name in ["scene"]:
         out.append(f"[{name}]\n" + _keys(sc[name]))
+    # the study's baseline is the paper's model; each setting overrides its knobs
+    # on top of it (a scene without [model] would start from "recommended")
+    out.append("[model]\n" + _keys(sc.get("model") or {"preset": "paper"}))
     for t in sc.get("tube", []):
         out.append("[[tube]]\n" + _keys(t))
     for g in sc.get("group", []):

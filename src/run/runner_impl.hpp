@@ -250,6 +250,15 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["dt_critical_ps"] = critical_time_step(host, scene);
   rec["pipeline"] = sim.pipeline();
   rec["force_precision"] = scene.precision.forces;  // [precision] forces: double | mixed
+  // the model as run: the [model] preset and the knobs' values after the scene's own keys
+  rec["model"] = {{"preset", scene.model},
+                  {"bonds.formulation", scene.bonds.formulation},
+                  {"vdw.rule", scene.vdw.rule},
+                  {"vdw.energy", scene.vdw.energy},
+                  {"vdw.cutoff", scene.vdw.cutoff},
+                  {"time.integrator", scene.time.integrator},
+                  {"time.safety", scene.time.dt > 0 ? nlohmann::json(nullptr) : nlohmann::json(scene.time.safety)},
+                  {"precision.forces", scene.precision.forces}};
   record_box_and_generator(rec, scene, host);
   rec["status"] = "running";
   if (ck)

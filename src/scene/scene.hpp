@@ -103,6 +103,10 @@ struct Scene {
   std::vector<GroupSpec> groups;
   std::vector<StageSpec> stages;
 
+  // [model] preset: where the accuracy knobs' defaults come from. A scene file
+  // without it gets "recommended" (src/scene/model_presets.hpp); a Scene built
+  // in code keeps the paper's values below.
+  std::string model = "paper";
   struct Bonds { std::string formulation = "incremental"; } bonds;  // incremental | total
   struct Vdw {
     std::string rule = "nearest"; // nearest (paper) | multi (multiple-neighbour, offset-independent)

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "params/tube_params.hpp"
+#include "scene/model_presets.hpp"
 #include "scene/quantity.hpp"
 #include "scene/scene.hpp"
 
@@ -401,14 +402,34 @@ void read_stages(Reader& root, Scene& sc) {
   }
 }
 
-// The accuracy knobs of the vdW model (docs/vdw_pair_rules.md); the paper's choices are the defaults.
+// The accuracy knobs of the vdW model (docs/vdw_pair_rules.md).
+// Their defaults are the [model] preset's (read_model), set before this runs.
 void read_vdw_accuracy(Reader& r, Scene& sc) {
-  sc.vdw.rule = r.str("rule", "nearest", {"nearest", "multi"});
-  sc.vdw.energy = r.str("energy", "eq1", {"eq1", "eq2"});
-  sc.vdw.cutoff = r.str("cutoff", "hard", {"hard", "tapered"});
+  sc.vdw.rule = r.str("rule", sc.vdw.rule, {"nearest", "multi"});
+  sc.vdw.energy = r.str("energy", sc.vdw.energy, {"eq1", "eq2"});
+  sc.vdw.cutoff = r.str("cutoff", sc.vdw.cutoff, {"hard", "tapered"});
   if (r.has("taper_width") && sc.vdw.cutoff != "tapered") r.fail("taper_width", "given but cutoff is not \"tapered\"");
   // upper end checked against the tube when the model is built (below cutoff - L0)
   sc.vdw.taper_width = r.quantity("taper_width", Dimension::Length, 0, 0.1, 1000, "A");
+}
+
+// [model] preset: the accuracy knobs' defaults (src/scene/model_presets.hpp);
+// "recommended" when the table is absent. The knobs' own keys still override.
+void read_model(Reader& root, Scene& sc) {
+  std::string name = "recommended";
+  if (const toml::table* t = root.table("model")) {
+    Reader r(*t, root.file(), "model");
+    std::vector<std::string> allowed;
+    for (const auto& p : model_presets()) allowed.push_back(p.name);
+    name = r.str("preset", name, allowed);
+    r.finish();
+  }
+  const ModelPreset* p = find_model_preset(name);
+  sc.model = p->name;
+  sc.vdw.rule = p->vdw_rule;
+  sc.vdw.energy = p->vdw_energy;
+  sc.vdw.cutoff = p->vdw_cutoff;
+  sc.time.safety = p->time_safety;
 }
 
 // [precision]: the scalar the force laws are evaluated in. "single" (float state too) is
@@ -726,6 +747,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     root.fail("scene", "a [scene] table with name and effects is required");
   }
 
+  read_model(root, sc);
   read_generator(root, sc);
   read_box(root, sc);
   read_tubes(root, sc);

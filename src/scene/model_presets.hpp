@@ -1,0 +1,39 @@
+#pragma once
+// [model] preset: the defaults of the accuracy knobs, each still overridable
+// by its own key. "recommended" is what a scene file gets without a [model]
+// table: the point of the accuracy study's Pareto fronts (README "Accuracy and
+// cost", perf/results/accuracy/) that is never worse than the paper's model
+// and is cheaper per ring. "paper" is the paper's model, the documented
+// baseline that configs/ring.toml and the reproduction tests state.
+#include <string>
+#include <vector>
+
+namespace cntdem {
+
+struct ModelPreset {
+  const char* name;
+  const char* vdw_rule;    // [vdw] rule
+  const char* vdw_energy;  // [vdw] energy
+  const char* vdw_cutoff;  // [vdw] cutoff
+  double time_safety;      // [time] safety: dt as a fraction of the critical step
+};
+
+inline const std::vector<ModelPreset>& model_presets() {
+  static const std::vector<ModelPreset> presets = {
+      // the paper: Eq. (1), nearest element per adjacent segment, hard cutoff, dt = 0.5 dt_c
+      {"paper", "nearest", "eq1", "hard", 0.5},
+      // the study's front: the exact Eq. (2) table (no 3.4% overbinding, same cost), the
+      // multiple-neighbour rule (no artificial sliding barrier), a tapered cutoff (no
+      // energy jump at 2R), dt = 0.8 dt_c (on every front it enters, < 1% on the ring)
+      {"recommended", "multi", "eq2", "tapered", 0.8},
+  };
+  return presets;
+}
+
+inline const ModelPreset* find_model_preset(const std::string& name) {
+  for (const auto& p : model_presets())
+    if (name == p.name) return &p;
+  return nullptr;
+}
+
+}  // namespace cntdem
