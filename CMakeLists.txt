@@ -124,3 +124,8 @@ add_executable(bond_integrator_cases EXCLUDE_FROM_ALL perf/stability/bond_integr
 target_include_directories(bond_integrator_cases PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(bond_integrator_cases PRIVATE cntdem_core)
 set_target_properties(bond_integrator_cases PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/perf)
+# stability case 11, [precision] forces (perf/stability/case11_precision.sh builds it on demand)
+add_executable(precision_case EXCLUDE_FROM_ALL perf/stability/precision_case.cpp)
+target_include_directories(precision_case PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(precision_case PRIVATE cntdem_core)
+set_target_properties(precision_case PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/perf)

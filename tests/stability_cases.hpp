@@ -151,11 +151,13 @@ struct EnergyRun {
 // A free 20-element tube set bending (bends by ~30 degrees; tube 96 A long),
 // undamped, for `duration` ps; total energy (kinetic at full steps) every
 // `sample_every` steps.
+// precision: [precision] forces (stability case 11).
 template <class E>
 EnergyRun bending_energy(const std::string& formulation, const std::string& integrator, double dt_fs, double duration,
-                         long sample_every = 1) {
-  char lines[128];
-  std::snprintf(lines, sizeof lines, "dt = \"%.17g fs\"\nintegrator = \"%s\"", dt_fs, integrator.c_str());
+                         long sample_every = 1, const std::string& precision = "double") {
+  char lines[192];
+  std::snprintf(lines, sizeof lines, "dt = \"%.17g fs\"\nintegrator = \"%s\"\n[precision]\nforces = \"%s\"", dt_fs,
+                integrator.c_str(), precision.c_str());
   const Scene sc = free_tube_scene(20, formulation, lines, 10000000000L);
   HostSystem h = build_system(sc);
   set_bending_velocity(h, 60.0);
