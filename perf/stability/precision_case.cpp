@@ -10,6 +10,7 @@
 // The measurement is tests/stability_cases.hpp's bending_energy, the code case 2 uses.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <dirent.h>
 #include <cstring>
@@ -31,10 +32,19 @@ std::string json;
 
 void add_json(const std::string& item) { json += (json.empty() ? "" : ",\n") + item; }
 
+// A run the stability guard stops (the incremental law pumps energy into an undamped bent
+// tube, case 2) is a result, not a crash: NaN fields and the guard's message on stderr.
 template <class E>
 EnergyRun timed(const char* f, double dt_fs, double ps, long every, const char* precision, double& seconds) {
   const auto t0 = std::chrono::steady_clock::now();
-  const EnergyRun r = bending_energy<E>(f, "velocity_verlet", dt_fs, ps, every, precision);
+  EnergyRun r;
+  try {
+    r = bending_energy<E>(f, "velocity_verlet", dt_fs, ps, every, precision);
+  } catch (const std::exception& e) {
+    r.mean = r.fluctuation = r.drift = std::nan("");
+    std::fprintf(stderr, "%s/%s at %g fs: %s\n", f, precision, dt_fs, e.what());
+    std::printf("\n(%s, %s, %g fs: stopped: %s)\n\n", f, precision, dt_fs, e.what());
+  }
   seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
@@ -176,6 +186,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // a partial report survives an abort
   initialize_kokkos(-1);
   int rc = -1;
   std::printf("<!-- %s, git %s, %s, backend %s -->\n", cpu_model().c_str(), git_hash().c_str(), now_iso8601().c_str(),
