@@ -96,7 +96,8 @@ def order(f):
     m = re.match(r"case0*(\d+)", f.split("/")[-1])
     return (int(m.group(1)) if m else 99, f)
 files = sorted((f for f in glob.glob(f"{out}/stability/case*.json")), key=order)
-rows = [json.load(open(f)) for f in files]
+# verdicts only: a case may keep its raw numbers beside them (case11_precision_data.json)
+rows = [d for d in (json.load(open(f)) for f in files) if isinstance(d, dict) and "case" in d]
 json.dump(rows, open(f"{out}/stability/summary.json", "w"), indent=2)
 with open(f"{out}/stability/summary.md", "w") as f:
     f.write("# Stability suite (issue 5)\n\n")
