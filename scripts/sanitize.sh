@@ -35,5 +35,7 @@ export OMP_PROC_BIND=${OMP_PROC_BIND:-false}
 # halt on the first report so that ctest sees a failure; symbolised stacks
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# leaks inside HDF5's own error paths (see the file for why they are not ours)
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/scripts/lsan.supp:print_suppressions=1}
 cd "$BUILD_DIR"
 ctest --output-on-failure -j"$jobs" --timeout 1200 "$@"
