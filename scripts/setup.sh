@@ -59,7 +59,7 @@ choose_cpu_kokkos() {
     record "$KOKKOS_PREFIX"; return 0
   fi
   local base cfg prefix
-  for base in ${CMAKE_PREFIX_PATH//:/ } /usr/local /opt/kokkos /opt; do
+  for base in ${CMAKE_PREFIX_PATH:+${CMAKE_PREFIX_PATH//:/ }} /usr/local /opt/kokkos /opt; do
     cfg=$(find "$base" -maxdepth 5 -name KokkosConfigCommon.cmake 2>/dev/null | head -n 1 || true)
     if [ -n "$cfg" ] && grep -q "OPENMP" "$cfg" && ! grep -q "CUDA" "$cfg"; then
       prefix=$(cd "$(dirname "$cfg")/../../.." && pwd)
