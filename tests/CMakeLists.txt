@@ -50,6 +50,12 @@ set_tests_properties(cli_generate_with_set_override PROPERTIES
 add_test(NAME cli_rejects_bad_set COMMAND cntdem generate ${CMAKE_SOURCE_DIR}/configs/film.toml --set generator.elemnts=5)
 set_tests_properties(cli_rejects_bad_set PROPERTIES WILL_FAIL TRUE)
 
+# A run writes its pictures next to its checkpoint (the main job's promise:
+# outputs and pictures; the picture step once failed on the two .h5 files).
+add_test(NAME cli_run_writes_pictures
+  COMMAND /bin/sh -c "rm -rf '${CMAKE_BINARY_DIR}/cli_pictures' && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/stretch.toml' --quiet --out '${CMAKE_BINARY_DIR}/cli_pictures' 2>&1; cd '${CMAKE_BINARY_DIR}/cli_pictures' && test -s checkpoint.h5 && test -s trajectory.h5 && test -s energy_history.png && test -s configuration.png && echo 'pictures: ok'")
+set_tests_properties(cli_run_writes_pictures PROPERTIES PASS_REGULAR_EXPRESSION "pictures: ok" FAIL_REGULAR_EXPRESSION "picture step failed")
+
 # A restart from a checkpoint that is not there: a clear message, non-zero exit.
 add_test(NAME cli_restart_refuses_missing_checkpoint
   COMMAND /bin/sh -c "out=$('$<TARGET_FILE:cntdem>' run --restart '${CMAKE_BINARY_DIR}/no_such_checkpoint.h5' --quiet --no-plots --out '${CMAKE_BINARY_DIR}/cli_restart' 2>&1); rc=$?; echo \"$out\"; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'no_such_checkpoint.h5: does not exist'")

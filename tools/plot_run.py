@@ -43,7 +43,11 @@ def find_h5(outdir, name):
         if not path.is_file():
             sys.exit(f"plot_run: no such H5MD file: {path}")
         return path
-    found = sorted(outdir.glob("*.h5"))
+    # the run's checkpoint (checkpoint.h5) is not a trajectory; the H5MD file
+    # is trajectory.h5 unless the run named it otherwise
+    if (outdir / "trajectory.h5").is_file():
+        return outdir / "trajectory.h5"
+    found = sorted(p for p in outdir.glob("*.h5") if p.name != "checkpoint.h5")
     if not found:
         sys.exit(f"plot_run: no *.h5 file in {outdir}")
     if len(found) > 1:
@@ -223,7 +227,7 @@ def read_stages(outdir):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("outdir", type=pathlib.Path, help="run output directory")
-    parser.add_argument("--h5", help="H5MD file name inside OUTDIR (default: the only *.h5)")
+    parser.add_argument("--h5", help="H5MD file name inside OUTDIR (default: trajectory.h5, else the only *.h5 besides checkpoint.h5)")
     args = parser.parse_args()
     if not args.outdir.is_dir():
         sys.exit(f"plot_run: no such directory: {args.outdir}")
