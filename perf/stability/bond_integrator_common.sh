@@ -15,7 +15,7 @@ run_bond_integrator_case() {
   done
   [ -n "${CNTDEM_SKIP_BUILD:-}" ] || bash "$root/scripts/build.sh" cntdem bond_integrator_cases >&2
   local build=${BUILD_DIR:-$root/build}
-  if [ ${#backends[@]} -eq 0 ]; then mapfile -t backends < <("$build/cntdem" backends); fi
+  if [ ${#backends[@]} -eq 0 ]; then mapfile -t backends < <("$build/cntdem" backends | awk '{print $1}'); fi  # first word: the name
   local out=$root/perf/results/stability_${name}${quick:+_quick}.md
   mkdir -p "$root/perf/results"
   export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
