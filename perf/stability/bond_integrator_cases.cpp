@@ -78,7 +78,17 @@ bool energy() {
               "|---|---|---|---|---|---|---|\n");
   for (const char* f : {"total", "incremental"})
     for (const char* integ : {"velocity_verlet", "leapfrog"}) {
-      const EnergyRun l = bending_energy<E>(f, integ, 9.0, long_ps, every);
+      EnergyRun l;
+      try {
+        l = bending_energy<E>(f, integ, 9.0, long_ps, every);
+      } catch (const InstabilityError& e) {
+        // the incremental law pumps energy into the undamped tube until the
+        // stability guard stops it (README, case 2): its measured limit
+        std::printf("| %s | %s | %.0f ps at 9 fs: stopped by the stability guard | %s | | | measured limit |\n", f,
+                    integ, long_ps, e.what());
+        if (std::string(f) == "total") ok = false;
+        continue;
+      }
       std::printf("| %s | %s | %.0f ps at 9 fs (%ld steps) | %.4f | %.3e | %.3e | %.2e |\n", f, integ, long_ps,
                   std::lround(long_ps / 9e-3), l.mean, l.fluctuation, l.drift, l.drift / l.fluctuation);
       const EnergyRun a = bending_energy<E>(f, integ, 9.0, pair_ps, 1);
