@@ -15,6 +15,8 @@ run_bond_integrator_case() {
   done
   [ -n "${CNTDEM_SKIP_BUILD:-}" ] || bash "$root/scripts/build.sh" cntdem bond_integrator_cases >&2
   local build=${BUILD_DIR:-$root/build}
+  # CNTDEM_BACKENDS="serial openmp" picks them when the script gets none (perf/stability/run.sh passes none)
+  if [ ${#backends[@]} -eq 0 ] && [ -n "${CNTDEM_BACKENDS:-}" ]; then read -r -a backends <<< "$CNTDEM_BACKENDS"; fi
   if [ ${#backends[@]} -eq 0 ]; then mapfile -t backends < <("$build/cntdem" backends | awk '{print $1}'); fi  # first word: the name
   local out=$root/perf/results/stability_${name}${quick:+_quick}.md
   mkdir -p "$root/perf/results"
