@@ -8,6 +8,7 @@
 #   ring_cuda_run.json  summary.txt   and prints the summary table last.
 #   CNTDEM_DEVICE_STEPS  which parts to run (default "tests bandwidth ring")
 #   CNTDEM_CTEST_JOBS    parallel ctest jobs (default 8)
+#   CNTDEM_TEST_TIMEOUT  seconds per test (default 600); CNTDEM_RING_TIMEOUT for the ring (300)
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 out=${OUT:-$PWD/device-out}
@@ -53,7 +54,8 @@ cat "$out/nvidia_smi.txt"
 tests_rc=skipped; parity_rc=skipped; bw_rc=skipped; ring_rc=skipped
 if [[ " $steps " == *" tests "* ]]; then
   t0=$(date +%s)
-  (cd "$bdir" && ctest --output-on-failure -j"${CNTDEM_CTEST_JOBS:-8}" --timeout 600) > "$out/test_suite.log" 2>&1
+  # passive waits: the command-line tests' runs take every core, beside other jobs
+  (cd "$bdir" && OMP_WAIT_POLICY=passive ctest --output-on-failure -j"${CNTDEM_CTEST_JOBS:-8}" --timeout "${CNTDEM_TEST_TIMEOUT:-600}") > "$out/test_suite.log" 2>&1
   tests_rc=$?
   tests_s=$(( $(date +%s) - t0 ))
   tail -n 25 "$out/test_suite.log"
@@ -66,7 +68,7 @@ if [[ " $steps " == *" bandwidth "* ]]; then
   bw_rc=${PIPESTATUS[0]}
 fi
 if [[ " $steps " == *" ring "* ]]; then
-  "$bin" run --backend cuda --quiet --no-plots --overwrite --out "$work/ring_cuda" > "$out/ring_cuda.log" 2>&1
+  timeout "${CNTDEM_RING_TIMEOUT:-300}" "$bin" run --backend cuda --quiet --no-plots --overwrite --out "$work/ring_cuda" > "$out/ring_cuda.log" 2>&1
   ring_rc=$?
   cp "$work/ring_cuda/run.json" "$out/ring_cuda_run.json" 2>/dev/null
   tail -n 3 "$out/ring_cuda.log"
