@@ -63,11 +63,14 @@ class VdwNearest {
     // a new allocation of the list's rows gets new, zeroed marks.
     if (mark_.extent(0) != nl.neighbors().extent(0))
       mark_ = Kokkos::View<unsigned char*, mem>("cntdem::vdw::chosen_by", nl.neighbors().extent(0));
+    // needed_ stays 0 between steps (the kernel raises it only past the table's capacity, and it
+    // is cleared here then), so a step costs one read of it and no fill
     for (;;) {
       choose_kernel(s, nl);
       int needed = 0;
       Kokkos::deep_copy(needed, needed_);
-      if (needed <= capacity_) return;
+      if (needed == 0) return;
+      Kokkos::deep_copy(needed_, 0);
       if (capacity_ == kMaxChoices) {  // beyond the model: reported by check_overflow()
         Kokkos::deep_copy(overflow_, 1);
         return;
@@ -93,7 +96,6 @@ class VdwNearest {
     const Law law = law_;
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
-    Kokkos::deep_copy(needed, 0);
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_choose", policy(0, s.n), KOKKOS_LAMBDA(const int i) {
           const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
