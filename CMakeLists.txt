@@ -63,7 +63,8 @@ add_library(cntdem_io STATIC
   src/io/xdmf_writer.cpp
   src/io/lammps_dump.cpp
   src/io/thermo_log.cpp
-  src/io/checkpoint_file.cpp)
+  src/io/checkpoint_file.cpp
+  src/io/output_folder.cpp)
 target_include_directories(cntdem_io PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(cntdem_io PUBLIC ${HDF5_C_LIBRARIES})
 
@@ -87,6 +88,7 @@ add_library(cntdem_core STATIC
   ${CMAKE_BINARY_DIR}/generated/git_hash.cpp
   src/run/kokkos_runtime.cpp
   src/run/runner.cpp
+  src/run/interrupt.cpp
   src/run/backend_serial.cpp
   src/run/backend_openmp.cpp
   src/run/device_info.cpp
@@ -99,7 +101,8 @@ endif()
 cntdem_host_only(
   src/params/quadrature.cpp src/params/vdw_integrals.cpp src/params/chirality.cpp src/params/tube_params.cpp
   src/params/params_report.cpp src/params/fig3.cpp
-  src/io/h5md_writer.cpp src/io/xdmf_writer.cpp src/io/lammps_dump.cpp src/io/thermo_log.cpp
+  src/io/h5md_writer.cpp src/io/xdmf_writer.cpp src/io/lammps_dump.cpp src/io/thermo_log.cpp src/io/output_folder.cpp
+  src/run/interrupt.cpp
   src/scene/quantity.cpp src/scene/scene_parser.cpp src/scene/builtin_scenes.cpp)
 target_include_directories(cntdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/kernels
                            ${CMAKE_BINARY_DIR}/generated)

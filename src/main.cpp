@@ -178,7 +178,17 @@ int cmd_run(const std::vector<std::string>& args) {
     int rc = 0;
     try {
       const auto rec = run_scene(scene, opts);
-      if (!opts.quiet) {
+      if (rec.contains("interrupted")) {
+        // the shell's convention: 128 + the signal (130 SIGINT, 143 SIGTERM, 129 SIGHUP)
+        const int sig = rec["interrupted"]["signal_number"].get<int>();
+        std::cerr << "cntdem: " << rec["status"].get<std::string>() << "; "
+                  << (rec["interrupted"]["checkpoint"].is_null()
+                          ? std::string("checkpoints are off, so it cannot be continued")
+                          : "continue it with: cntdem run --restart " + rec["interrupted"]["checkpoint"].get<std::string>() +
+                                " --out " + opts.out_dir + " (this run's files are then kept in previous.N)")
+                  << "\n";
+        rc = 128 + sig;
+      } else if (!opts.quiet) {
         std::cout << "\nrun record: " << opts.out_dir << "/run.json\n";
         std::cout << "element-steps/s: " << rec.value("element_steps_per_s", 0.0) << " on " << rec["backend"].get<std::string>()
                   << " (" << rec["threads"] << " threads), wall " << rec.value("wall_time_s", 0.0) << " s\n";

@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
-        interpenetration checkpoint nan_trap fuzz_scene output_folder precision)
+        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -62,6 +62,10 @@ add_test(NAME cli_restart_refuses_missing_checkpoint
 # Checkpoint, restart without the scene, and refused bad checkpoints through the CLI.
 add_test(NAME cli_restart COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_restart.sh $<TARGET_FILE:cntdem>)
 set_tests_properties(cli_restart PROPERTIES PASS_REGULAR_EXPRESSION "cli restart: ok")
+# Real signals, a full disk, a file size limit, two runs into one folder, a planted link.
+add_test(NAME cli_run_safety COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_run_safety.sh $<TARGET_FILE:cntdem>)
+set_tests_properties(cli_run_safety PROPERTIES PASS_REGULAR_EXPRESSION "cli run safety: ok" TIMEOUT 300
+                     ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 # The accuracy study (perf/accuracy) in its quick mode, end to end: every
 # observable, a few knob settings, the tables and pictures, then a check that

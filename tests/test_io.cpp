@@ -152,6 +152,7 @@ protected:
                            {{"E_bond", 1.0 + f}, {"E_total", -2.0 * f}}, {"eV", "eV"});
       log.write(fd.frame.step, {fd.frame.time, -2.0 * f});
     }
+    xdmf.flush();  // as a run does at its end
     EXPECT_EQ(h5.frames(), 3u);
     EXPECT_EQ(xdmf.frames(), 3u);
   }
@@ -271,6 +272,28 @@ TEST_F(IoTest, XdmfNamesH5FileAndFrames) {
   for (const char* a : {"radius", "tube_radius", "tube", "id", "velocity", "axis"})
     EXPECT_NE(xml.find(std::string("<Attribute Name=\"") + a + "\""), std::string::npos) << a;
   EXPECT_EQ(xml.rfind("</Xdmf>\n"), xml.size() - 8);
+}
+
+// The sidecar is rewritten only when its frame count doubles, so a run of F
+// frames costs O(F) in all (it was rewritten whole at every frame: 4000
+// frames took 51 s); between rewrites it lists at least half the frames and
+// is always a whole, valid file; flush() brings it up to date.
+TEST_F(IoTest, XdmfRewritesAreAmortisedConstantPerFrame) {
+  XdmfWriter xdmf((dir / "long.xdmf").string(), "long.h5", kN);
+  const std::size_t frames = 4000;
+  for (std::size_t k = 0; k < frames; ++k) {
+    xdmf.add_frame(static_cast<long>(k), 0.01 * k);
+    ASSERT_GE(2 * xdmf.frames_on_disk(), xdmf.frames()) << k;
+  }
+  EXPECT_LE(xdmf.rewrites(), 13u);  // frames 1, 2, 4, ..., 2048: log2(4000) + 1
+  std::string xml = slurp(dir / "long.xdmf");
+  EXPECT_EQ(count(xml, "<Time Value="), xdmf.frames_on_disk());
+  EXPECT_EQ(xml.rfind("</Xdmf>\n"), xml.size() - 8);
+  xdmf.flush();
+  xml = slurp(dir / "long.xdmf");
+  EXPECT_EQ(count(xml, "<Time Value="), frames);
+  EXPECT_NE(xml.find("Dimensions=\"4000 5 3\""), std::string::npos);
+  EXPECT_EQ(xml.find("Dimensions=\"2048 5 3\""), std::string::npos);  // every frame names the final shape
 }
 
 TEST_F(IoTest, XdmfIsValidBeforeTheFirstFrame) {

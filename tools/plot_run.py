@@ -16,6 +16,7 @@ and prints the paths written. Works on a file that is still being written.
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 
@@ -28,6 +29,23 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 PARTICLES = "particles/tubes"
+
+
+MAX_STAGE_PANELS = 4
+
+
+def save_figure(fig, path, **options):
+    """PNG into a new file beside `path`, then renamed over it: never written
+    through a link planted under either name, never left half-written."""
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+    with os.fdopen(fd, "wb") as fh:
+        fig.savefig(fh, format="png", **options)
+    os.replace(tmp, path)
 
 
 def text(value):
@@ -122,7 +140,7 @@ def plot_energy(f, title, path, stages):
             ax.set_ylabel(label(members[0][0], members[0][1]))
         ax.set_title(panel, fontsize="medium")
         ax.grid(alpha=0.3)
-        for st in stages[1:]:  # stage boundaries
+        for st in (stages[1:] if len(stages) <= 50 else []):  # stage boundaries (not for a protocol of hundreds)
             ax.axvline(st["start_time_ps"], color="0.5", lw=0.8, ls="--")
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
@@ -131,7 +149,7 @@ def plot_energy(f, title, path, stages):
         ax.xaxis.set_tick_params(labelbottom=True)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -177,10 +195,16 @@ def plot_configuration(f, title, path, stages):
     shown = [("initial", 0)]
     # With a staged protocol, also the state each later stage starts from
     # (for the ring: the directly bent loop, the top panel of the paper's Fig. 2).
+    starts = []
     for st in stages[1:]:
         at = np.flatnonzero(steps[:last + 1] == st["first_step"])
         if len(at) and 0 < at[0] < last:
-            shown.append((f"start of stage '{st['name']}'", int(at[0])))
+            starts.append((f"start of stage '{st['name']}'", int(at[0])))
+    # a protocol of many stages: a few of their starts, evenly spread
+    if len(starts) > MAX_STAGE_PANELS:
+        pick = np.linspace(0, len(starts) - 1, MAX_STAGE_PANELS).round().astype(int)
+        starts = [starts[i] for i in pick]
+    shown += starts
     shown.append(("final", last))
     xyz = {k: position["value"][k] for _, k in shown}
     radius = f[f"{PARTICLES}/radius"][()] / 10.0
@@ -209,7 +233,7 @@ def plot_configuration(f, title, path, stages):
         ax.set_xlabel(f"along {direction(basis[0])} [nm]")
         ax.set_ylabel(f"along {direction(basis[1])} [nm]")
     fig.suptitle(title)
-    fig.savefig(path, dpi=150)
+    save_figure(fig, path, dpi=150)
     plt.close(fig)
     return path
 

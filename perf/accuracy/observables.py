@@ -280,8 +280,10 @@ class Ring:
 
     def measure(self, rec):
         a = rec["ring"]["analysis"]
-        return {"radius": a["radius_nm"], "overlap": a["overlap_length_nm"], "closed": a["closed"],
-                "contact_elements": a["contact_elements"]}
+        # a setting that does not make a ring has no radius (analysis "applies": false)
+        nan = float("nan")
+        return {"radius": a.get("radius_nm", nan), "overlap": a.get("overlap_length_nm", nan), "closed": a["closed"],
+                "contact_elements": a.get("contact_elements", 0)}
 
     def analytic(self):
         return None  # no closed form: errors only against the reference

@@ -1,6 +1,7 @@
 #include "io/checkpoint_file.hpp"
 
 #include "io/hdf5_util.hpp"
+#include "io/output_folder.hpp"
 
 #include <fcntl.h>
 #include <hdf5.h>
@@ -88,7 +89,8 @@ public:
 #if H5_VERSION_GE(1, 10, 7)
     check(H5Pset_file_locking(fapl, false, true), "disable file locking");
 #endif
-    file = own(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create file");
+    remove_for_exclusive_create(path_);  // never through a link planted under the temp name
+    file = own(H5Fcreate(path_.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl), "cannot create file");
   }
   Handle group(hid_t parent, const char* name) {
     return own(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), std::string("create group ") + name);

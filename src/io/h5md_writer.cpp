@@ -1,4 +1,5 @@
 #include "io/h5md_writer.hpp"
+#include "io/output_folder.hpp"
 #include "io/hdf5_util.hpp"
 
 #include <hdf5.h>
@@ -280,7 +281,9 @@ H5mdWriter::H5mdWriter(const std::string& path, const StaticData& data)
   // Without this the writer's lock makes readers (h5py) fail during a run.
   m.check(H5Pset_file_locking(fapl, false, true), "disable file locking");
 #endif
-  m.file = m.own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl),
+  // A new file, never one reached through a link planted under its name.
+  remove_for_exclusive_create(path);
+  m.file = m.own(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl),
                  "cannot create file");
 
   m.write_h5md(data);

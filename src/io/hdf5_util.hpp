@@ -51,7 +51,21 @@ inline std::string hdf5_reason() {
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, innermost, &text);
   H5Eclear2(H5E_DEFAULT);
   std::replace(text.begin(), text.end(), '\n', ' ');
+  // A failed write carries the OS message amid buffer addresses and sizes:
+  // keep the message ("No space left on device").
+  const std::string key = "error message = '";
+  const auto at = text.find(key);
+  if (at != std::string::npos) {
+    const auto end = text.find('\'', at + key.size());
+    if (end != std::string::npos) text = text.substr(at + key.size(), end - at - key.size());
+  }
   return text.empty() ? "unknown HDF5 error" : text;
 }
+
+// HDF5 closes whatever is still open when the process exits; after a failed
+// write (a full disk) that clean-up crashes inside H5D_close (HDF5 1.10.8).
+// Every file here is closed explicitly, so the exit-time clean-up is turned
+// off; it must be asked for before HDF5 starts, hence at load time.
+inline const bool kHdf5NoExitCleanup = H5dont_atexit() >= 0;
 
 } // namespace cntdem::io

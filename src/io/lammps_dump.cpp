@@ -15,6 +15,14 @@ LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
   if (!file_) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
 }
 
+LammpsDump::LammpsDump(std::FILE* file, const std::string& path, const StaticData& data)
+    : path_(path), id_(data.id), tube_(data.tube), radius_(data.radius), lo_(data.box_lo),
+      hi_(data.box_hi), periodic_(data.periodic), file_(file) {
+  if (!file_) throw std::invalid_argument("LammpsDump: no stream for " + path);
+  if (id_.size() != data.n || tube_.size() != data.n || radius_.size() != data.n)
+    throw std::invalid_argument("LammpsDump: StaticData arrays do not have n entries");
+}
+
 void LammpsDump::write_frame(const Frame& f) {
   if (!f.position || !f.velocity || !f.orientation)
     throw std::invalid_argument("LammpsDump: Frame.position, velocity and orientation must be set");

@@ -18,6 +18,9 @@ class LammpsDump {
 public:
   // Creates (truncates) the file; throws std::runtime_error if it cannot.
   LammpsDump(const std::string& path, const StaticData& data);
+  // The same on a stream already opened for writing (taken over and closed
+  // here); `path` names it in errors.
+  LammpsDump(std::FILE* file, const std::string& path, const StaticData& data);
 
   // Appends one frame and flushes; position, velocity and orientation must be set.
   void write_frame(const Frame& frame);

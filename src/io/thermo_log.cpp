@@ -15,11 +15,21 @@ constexpr int kValueWidth = 16; // fits %.8e with a sign and a 3-digit exponent
 
 ThermoLog::ThermoLog(const std::string& path, const std::vector<std::string>& columns)
     : path_(path) {
+  file_.reset(std::fopen(path.c_str(), "w"));
+  if (!file_) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
+  write_header(columns);
+}
+
+ThermoLog::ThermoLog(std::FILE* file, const std::string& path, const std::vector<std::string>& columns)
+    : path_(path), file_(file) {
+  if (!file_) throw std::invalid_argument("ThermoLog: no stream for " + path);
+  write_header(columns);
+}
+
+void ThermoLog::write_header(const std::vector<std::string>& columns) {
   for (const std::string& c : columns)
     if (c.empty() || c.find_first_of(" \t\n") != std::string::npos)
       throw std::invalid_argument("ThermoLog: column name '" + c + "' is empty or has white space");
-  file_.reset(std::fopen(path.c_str(), "w"));
-  if (!file_) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
   std::FILE* out = file_.get();
   // '#' takes the first character of the step column so data lines line up.
   std::fprintf(out, "#%*s", kStepWidth - 1, "step");

@@ -18,6 +18,9 @@ public:
   // names the value columns after 'step', e.g. "E_bond[eV]". Names must not
   // contain white space, so that the header splits like the data lines.
   ThermoLog(const std::string& path, const std::vector<std::string>& columns_with_units);
+  // The same on a stream already opened for writing (taken over and closed
+  // here); `path` names it in errors.
+  ThermoLog(std::FILE* file, const std::string& path, const std::vector<std::string>& columns_with_units);
 
   // Writes one line; values.size() must equal the number of columns.
   void write(long step, const std::vector<double>& values);
@@ -28,6 +31,7 @@ private:
   };
 
   void flush();
+  void write_header(const std::vector<std::string>& columns);
 
   std::string path_;
   std::vector<int> widths_;

@@ -1,5 +1,10 @@
 #include "io/xdmf_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "io/output_folder.hpp"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -56,7 +61,6 @@ void XdmfWriter::add_frame(long step, double time) {
   std::snprintf(t, sizeof t, "%.15g", time);
 
   std::string& g = grids_;
-  const std::size_t size_before = g.size();
   // Frame k of a time-dependent [frames, n, 3] value dataset.
   auto slab = [&](const char* element) {
     g += "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"1 ";
@@ -95,21 +99,29 @@ void XdmfWriter::add_frame(long step, double time) {
   g += "      </Grid>\n";
 
   ++frames_;
-  try {
-    rewrite();
-  } catch (...) {
-    // Keep memory in line with the file on disk.
-    --frames_;
-    g.resize(size_before);
-    throw;
-  }
+  // Doubling keeps the total rewrite cost linear in the number of frames.
+  if (frames_ >= 2 * frames_on_disk_) flush();
+}
+
+void XdmfWriter::flush() {
+  if (frames_ == frames_on_disk_ && frames_ > 0) return;
+  rewrite();
+  frames_on_disk_ = frames_;
+  ++rewrites_;
 }
 
 void XdmfWriter::rewrite() const {
   // Write beside the target, then rename: readers never see a partial file.
+  // Created exclusively, never through a link planted under the temp name.
   const std::string tmp = path_ + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw std::runtime_error(io_error(tmp, "cannot create file"));
+  remove_for_exclusive_create(tmp);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  std::FILE* f = fd >= 0 ? ::fdopen(fd, "w") : nullptr;
+  if (!f) {
+    const std::string msg = io_error(tmp, "cannot create file");
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(msg);
+  }
 
   const std::string frames = std::to_string(frames_);
   bool ok = std::fputs(kHead, f) >= 0;

@@ -20,13 +20,19 @@ public:
   // Writes an empty collection at once, so an unwritable path throws here.
   XdmfWriter(const std::string& xdmf_path, const std::string& h5_filename, std::size_t n);
 
-  // Records that the H5MD file now holds one more frame and rewrites the
-  // whole file (temp file, then rename) so that it is always valid. Each
-  // frame adds about 2.3 kB to the file, so a rewrite grows with the run
-  // (about 10 ms per call at 1000 frames here).
+  // Records that the H5MD file now holds one more frame. The file on disk
+  // is rewritten (temp file, then rename: always valid) when the frame count
+  // has doubled since the last rewrite, so the cost per frame is O(1)
+  // amortised; between rewrites the file lists the frames of the last one
+  // (at least half of them). flush() brings it up to date.
   void add_frame(long step, double time);
+  // Rewrites the file if frames were added since the last rewrite: at the
+  // end of a run, however it ends, and wherever a reader should see them all.
+  void flush();
 
   std::size_t frames() const { return frames_; }
+  std::size_t frames_on_disk() const { return frames_on_disk_; }
+  std::size_t rewrites() const { return rewrites_; }
 
 private:
   void rewrite() const;
@@ -35,6 +41,8 @@ private:
   std::string source_; // "<h5 file>:/particles/tubes/"
   std::string n_;
   std::size_t frames_ = 0;
+  std::size_t frames_on_disk_ = 0;
+  std::size_t rewrites_ = 0;
   std::string grids_; // the frames' Grid elements, built once each
 };
 

@@ -43,7 +43,6 @@ std::string resolve_backend(const std::string& requested) {
   throw std::invalid_argument("--backend " + requested + ": not compiled into this binary (available: " + list + ")");
 }
 
-namespace {
 void make_pictures(const std::string& dir, bool quiet) {
   const std::string script = std::string(CNTDEM_TOOLS_DIR) + "/plot_run.py";
   const std::string py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
@@ -55,7 +54,6 @@ void make_pictures(const std::string& dir, bool quiet) {
   if (std::system(cmd.c_str()) != 0)
     std::cerr << "warning: picture step failed (" << cmd << "); the simulation outputs are complete\n";
 }
-}  // namespace
 
 nlohmann::json run_scene(const Scene& scene, const RunOptions& opts) {
   const std::string b = resolve_backend(opts.backend);
@@ -69,7 +67,6 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opts) {
 #if defined(KOKKOS_ENABLE_CUDA)
   if (b == "cuda") rec = run_cuda(scene, opts);
 #endif
-  if (opts.outputs && opts.plots && scene.output.plots && scene.output.h5md) make_pictures(opts.out_dir, opts.quiet);
   return rec;
 }
 

@@ -15,9 +15,11 @@
 #include "io/frame.hpp"
 #include "io/h5md_writer.hpp"
 #include "io/lammps_dump.hpp"
+#include "io/output_folder.hpp"
 #include "io/thermo_log.hpp"
 #include "io/xdmf_writer.hpp"
 #include "run/device_info.hpp"
+#include "run/interrupt.hpp"
 #include "run/run_environment.hpp"
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
@@ -26,27 +28,19 @@ namespace cntdem {
 
 namespace fs = std::filesystem;
 
-// Creates the output folder and proves it writable before any work is done.
-inline void prepare_out_dir(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("output folder '" + dir + "': cannot create it: " + ec.message());
-  const std::string probe = dir + "/.cntdem_write_test";
-  {
-    std::ofstream f(probe);
-    if (!f) throw std::runtime_error("output folder '" + dir + "': not writable");
-  }
-  fs::remove(probe, ec);
-}
-
 // The files a run writes into its output folder (temporary ones included).
 inline const std::vector<std::string>& run_output_files() {
   static const std::vector<std::string> files{
-      "run.json",        "run.json.tmp",    "scene.toml",        "kokkos_configuration.txt", "trajectory.h5",
-      "trajectory.xdmf", "trajectory.xdmf.tmp", "trajectory.dump", "thermo.log",              "checkpoint.h5",
-      "checkpoint.h5.tmp", "energy_history.png", "configuration.png"};
+      "run.json",        "run.json.tmp",        "scene.toml",      "scene.toml.tmp", "kokkos_configuration.txt",
+      "kokkos_configuration.txt.tmp",           "trajectory.h5",   "trajectory.xdmf", "trajectory.xdmf.tmp",
+      "trajectory.dump", "thermo.log",          "checkpoint.h5",   "checkpoint.h5.tmp", "energy_history.png",
+      "energy_history.png.tmp", "configuration.png", "configuration.png.tmp"};
   return files;
 }
+
+// Creates the output folder and proves it usable (writable, not locked by a
+// running run, no planted links) before any work is done.
+inline void prepare_out_dir(const std::string& dir) { io::OutputFolder check(dir, run_output_files()); }
 
 // Nothing a previous run wrote is lost: when `dir` holds a run (its run.json)
 // the run's files move into dir/previous.N (the first free N) before a new
@@ -54,12 +48,13 @@ inline const std::vector<std::string>& run_output_files() {
 // every check of the scene, checkpoint and folder has passed. Returns the
 // folder they went to, or "" when there was nothing to keep.
 inline std::string keep_previous_run(const std::string& dir, bool overwrite) {
-  if (!fs::exists(fs::path(dir) / "run.json")) return "";  // files without a run record are not a run
+  std::error_code ec;
+  auto present = [&](const fs::path& p) { return fs::symlink_status(p, ec).type() != fs::file_type::not_found; };
+  if (!present(fs::path(dir) / "run.json")) return "";  // files without a run record are not a run
   std::vector<fs::path> found;
   for (const auto& f : run_output_files())
-    if (fs::exists(fs::path(dir) / f)) found.push_back(fs::path(dir) / f);
+    if (present(fs::path(dir) / f)) found.push_back(fs::path(dir) / f);
   if (found.empty()) return "";
-  std::error_code ec;
   if (overwrite) {
     for (const auto& f : found)
       if (!fs::remove(f, ec) && ec) throw std::runtime_error("output folder '" + dir + "': cannot remove " + f.string() + ": " + ec.message());
@@ -68,7 +63,7 @@ inline std::string keep_previous_run(const std::string& dir, bool overwrite) {
   fs::path keep;
   for (int n = 1;; ++n) {
     keep = fs::path(dir) / ("previous." + std::to_string(n));
-    if (!fs::exists(keep)) break;
+    if (!present(keep)) break;
     if (n > 100000) throw std::runtime_error("output folder '" + dir + "': too many previous.N folders");
   }
   fs::create_directory(keep, ec);
@@ -112,6 +107,7 @@ inline long checkpoint_interval(const Scene& scene, const RunOptions& opts, long
 // Everything written during a run; each writer flushes as it goes so an
 // interrupted run leaves readable files.
 struct RunOutputs {
+  std::unique_ptr<io::OutputFolder> folder;  // locked for the run; every file is created through it
   io::StaticData statics;
   std::unique_ptr<io::H5mdWriter> h5;
   std::unique_ptr<io::XdmfWriter> xdmf;
@@ -279,29 +275,29 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   RunOutputs out;
   const std::string dir = opts.out_dir;
   auto write_record = [&]() {
-    if (!opts.outputs) return;
-    const std::string tmp = dir + "/run.json.tmp";
-    std::ofstream f(tmp);
-    f << rec.dump(2) << "\n";
-    f.close();
-    fs::rename(tmp, dir + "/run.json");
+    if (out.folder) out.folder->write_atomically("run.json", rec.dump(2) + "\n");
   };
 
-  if (opts.outputs) {
-    prepare_out_dir(dir);
+  if (opts.outputs) out.folder = std::make_unique<io::OutputFolder>(dir, run_output_files());
+  if (opts.outputs) try {
+    // a restart from this very folder: its checkpoint is about to be kept or replaced
+    std::error_code same_ec;
+    const bool restart_here = ck && fs::equivalent(opts.restart, fs::path(dir) / "checkpoint.h5", same_ec);
     const std::string kept = keep_previous_run(dir, opts.overwrite);
     if (!kept.empty()) {
       rec["previous_run_kept_in"] = kept;
       if (!opts.quiet) std::printf("the previous run in %s was moved to %s\n", dir.c_str(), kept.c_str());
     }
-    {
-      std::ofstream f(dir + "/scene.toml");
-      f << scene.text;
+    if (restart_here) {
+      rec["restarted_from"]["checkpoint"] =
+          kept.empty() ? opts.restart + " (since replaced by this run's checkpoints)" : kept + "/checkpoint.h5";
     }
+    out.folder->write_atomically("scene.toml", scene.text);
     {
       // the Kokkos build and runtime configuration, for the record
-      std::ofstream f(dir + "/kokkos_configuration.txt");
+      std::ostringstream f;
       Kokkos::print_configuration(f, true);
+      out.folder->write_atomically("kokkos_configuration.txt", f.str());
     }
     auto& st = out.statics;
     st.n = host.n;
@@ -320,12 +316,23 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       out.h5 = std::make_unique<io::H5mdWriter>(dir + "/trajectory.h5", st);
       out.xdmf = std::make_unique<io::XdmfWriter>(dir + "/trajectory.xdmf", "trajectory.h5", host.n);
     }
-    if (scene.output.dump) out.dump = std::make_unique<io::LammpsDump>(dir + "/trajectory.dump", st);
+    if (scene.output.dump)
+      out.dump = std::make_unique<io::LammpsDump>(out.folder->create_stream("trajectory.dump"), out.folder->file("trajectory.dump"), st);
     out.thermo = std::make_unique<io::ThermoLog>(
-        dir + "/thermo.log",
+        out.folder->create_stream("thermo.log"), out.folder->file("thermo.log"),
         std::vector<std::string>{"time[ps]", "E_bond[eV]", "E_vdw[eV]", "E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]",
                                  "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"});
     write_record();
+  } catch (const std::exception& e) {
+    // the record says why the run never started, in the room kept for it
+    out.folder->release_reserve();
+    rec["status"] = std::string("failed: ") + e.what() + " (while creating the outputs, before step " +
+                    std::to_string(sim.step_count()) + ")";
+    try {
+      write_record();
+    } catch (const std::exception&) {
+    }
+    throw;
   }
 
   long last_frame_step = ck ? ck->last_frame_step : -1;
@@ -404,8 +411,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     f();
     in_physics = false;
   };
+  InterruptScope interrupts;  // SIGINT/SIGTERM/SIGHUP end the loop after the current step
+  int stop_signal = 0;
   try {
-    for (std::size_t si = ck ? ck->stage_index : 0; si < scene.stages.size(); ++si) {
+    for (std::size_t si = ck ? ck->stage_index : 0; si < scene.stages.size() && !stop_signal; ++si) {
       const StageSpec& st = scene.stages[si];
       const bool resumed = ck && si == static_cast<std::size_t>(ck->stage_index);
       if (!resumed) sim.begin_stage(st);
@@ -420,8 +429,12 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         // due and where a restart resumed, so every saved state is a checked one
         // (thermo steps count too: a thermo_every that check_every does not
         // divide would otherwise lose its lines between common multiples)
-        const bool regular = (step % check_every == 0) || (step % thermo_every == 0) || k == 0;
-        const bool checkpoint_due = checkpoints && step % checkpoint_every == 0 && step != restart_step;
+        // a signal: this step is checked, logged and checkpointed, then the run stops
+        if (step == opts.interrupt_at_step) InterruptScope::raise_for_test(SIGINT);
+        const int signal = InterruptScope::pending();
+        const bool regular = (step % check_every == 0) || (step % thermo_every == 0) || k == 0 || signal;
+        const bool checkpoint_due =
+            checkpoints && ((step % checkpoint_every == 0 && step != restart_step) || signal);
         const bool health = regular || checkpoint_due || k == k0;
         if (health) {
           sim.take_snapshot();
@@ -438,14 +451,20 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         }
         if (regular) {
           last = sim.thermo();
-          if (step % thermo_every == 0 || k == 0) record_thermo(last);
-          progress(last, st.name, k == 0);
+          if (step % thermo_every == 0 || k == 0 || signal) record_thermo(last);
+          progress(last, st.name, k == 0 || signal);
           if (tip_series && &st == &scene.stages.back()) tip_series->add(sim.time(), sim.download().x);
           if (st.until_max_force > 0 && k >= st.min_steps && last.residual() < st.until_max_force &&
               last.obs.free_elements > 0) {
             why = "until_max_force";
             break;
           }
+        }
+        if (signal) {
+          if (step % frame_every != 0 && k != k0) write_frame();  // the state the checkpoint holds
+          stop_signal = signal;
+          why = "interrupted (" + InterruptScope::name(signal) + ")";
+          break;
         }
         physics([&] { sim.advance(); });
       }
@@ -458,13 +477,26 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     }
     // Final state: forces at the final positions (a no-op when the loop
     // stopped right after computing them), a last frame and thermo line.
-    physics([&] { sim.compute_forces(); });
-    physics([&] { sim.check_health(); });
-    last = sim.thermo();
-    record_thermo(last);
-    write_frame();
-    progress(last, "done", true);
+    // An interrupted run has all of it from its last step already.
+    if (!stop_signal) {
+      physics([&] { sim.compute_forces(); });
+      physics([&] { sim.check_health(); });
+      last = sim.thermo();
+      record_thermo(last);
+      write_frame();
+    }
+    progress(last, stop_signal ? "stopped" : "done", true);
+    if (out.xdmf) out.xdmf->flush();
+    if (out.h5) out.h5->close();
   } catch (const std::exception& e) {
+    // a full disk: the room set aside at the start is for this record
+    if (out.folder) out.folder->release_reserve();
+    if (out.xdmf) {
+      try {
+        out.xdmf->flush();
+      } catch (const std::exception&) {  // the failure itself, most likely; already reported
+      }
+    }
     const long detected = sim.step_count();
     std::string why = e.what();
     nlohmann::json failure = {{"detected_at_step", detected}, {"message", e.what()}};
@@ -477,6 +509,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         kept = "; the last good state (step " + std::to_string(sim.good_step()) + ") is in " + dir + "/checkpoint.h5";
       } catch (const std::exception& ce) {
         failure["checkpoint_error"] = ce.what();
+        // say what the folder does hold
+        kept = rec.contains("checkpoint")
+                   ? "; the last good state could not be saved, the last checkpoint written (step " +
+                         std::to_string(rec["checkpoint"]["step"].get<long>()) + ") is in " + dir + "/checkpoint.h5"
+                   : "; no checkpoint could be written";
       }
     }
     // where a non-finite value came from: replay from the last good state
@@ -512,7 +549,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     try {
       write_record();
     } catch (const std::exception& we) {
-      std::fprintf(stderr, "cntdem: cannot write the run record: %s\n", we.what());
+      std::fprintf(stderr, "cntdem: cannot write the run record: %s; %s/run.json still holds the record of the run's start\n",
+                   we.what(), dir.c_str());
     }
     // the same kind of error, with what the trap found and where the last good state is
     if (nf) throw NonFiniteError(element, detected, why);
@@ -542,10 +580,34 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["final"] = thermo_json(last);
 
   const HostState hs = sim.download();
-  if (scene.analysis == "ring") {
+  if (stop_signal) {
+    // an interrupted run is not analysed: its state is some step of a stage
+  } else if (scene.analysis == "ring") {
     const TubeLayout& t = host.tubes.at(0);
     const RingAnalysis r = analyze_ring(hs.x, t.first, t.count, host.types.at(t.type).spacing, hs.vdw_choice_count);
+    // Numbers of a ring only for a ring: a closed loop close to a circle.
+    std::string not_a_ring;
+    char why[256];
+    if (!r.closed) {
+      std::snprintf(why, sizeof why,
+                    "the tube is not a closed loop (it turns %.3g rad about the fitted centre, a ring needs more than 2 pi = "
+                    "6.283, with its overlapping ends in vdW contact)",
+                    r.turning_angle);
+      not_a_ring = why;
+    } else if (!(r.fit_rms <= 0.1 * r.radius && r.out_of_plane_rms <= 0.1 * r.radius)) {
+      std::snprintf(why, sizeof why,
+                    "the loop is far from a circle (rms distance from the fitted circle %.3g nm, out of its plane %.3g nm, "
+                    "against 10%% of the radius %.3g nm)",
+                    r.fit_rms / 10, r.out_of_plane_rms / 10, r.radius / 10);
+      not_a_ring = why;
+    }
+    if (!not_a_ring.empty())
+      rec["analysis"] = {{"type", "ring"}, {"applies", false}, {"reason", not_a_ring},
+                         {"closed", r.closed}, {"turning_angle_rad", r.turning_angle},
+                         {"circle_fit_rms_nm", r.fit_rms / 10}, {"out_of_plane_rms_nm", r.out_of_plane_rms / 10}};
+    else
     rec["analysis"] = {{"type", "ring"},
+                       {"applies", true},
                        {"closed", r.closed},
                        {"radius_nm", r.radius / 10},
                        {"curvature_per_nm", r.curvature * 10},
@@ -570,10 +632,24 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   } else if (tip_series) {
     rec["analysis"] = vibration_record(scene, host, *tip_series);
   }
-  rec["status"] = "completed";
+  if (stop_signal) {
+    const std::string name = InterruptScope::name(stop_signal);
+    rec["status"] = "interrupted (" + name + ") at step " + std::to_string(sim.step_count());
+    rec["interrupted"] = {{"signal", name}, {"signal_number", stop_signal}, {"step", sim.step_count()},
+                          {"checkpoint", checkpoints ? nlohmann::json(dir + "/checkpoint.h5") : nlohmann::json(nullptr)}};
+  } else {
+    rec["status"] = "completed";
+  }
   rec["finished"] = now_iso8601();
-  if (out.h5) out.h5->close();
-  write_record();
+  if (out.folder) out.folder->release_reserve();
+  try {
+    write_record();
+  } catch (const std::exception& e) {
+    throw io::OutputError(std::string("the run ended (") + rec["status"].get<std::string>() + ") but its record could not be written: " +
+                          e.what() + "; " + dir + "/run.json still holds the record of the run's start");
+  }
+  if (!stop_signal && opts.plots && scene.output.plots && scene.output.h5md && out.folder)
+    make_pictures(dir, opts.quiet);  // still holding the folder's lock
   return rec;
 }
 

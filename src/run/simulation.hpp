@@ -318,6 +318,9 @@ class Simulation {
   void after_effect(const std::string& effect);
 
   BendLoopDrive make_bend_loop_drive(const ActionSpec& a) const;
+  // What to change after the stability guard tripped: the time step, or the
+  // stage's loads when the step is within the critical one.
+  std::string instability_advice(double dt_critical) const;
 
   void upload();
 
@@ -576,10 +579,57 @@ auto Simulation<ExecSpace>::check_stability() -> void {
   std::snprintf(buf, sizeof buf,
                 "unstable integration at step %ld: element %d (tube %d, index %d) reached %.3g A/ps and %.3g rad/ps, "
                 "beyond one bond length (%.3g A/ps) or one radian (%.3g rad/ps) per critical time step; dt = %.4g fs "
-                "is %.3g x the critical step %.4g fs%s. Use a smaller dt or 'safety'.",
+                "is %.3g x the critical step %.4g fs%s. ",
                 trip.step, e, host_.tube[e], host_.index[e], speed, spin, guard_speed_, guard_spin_, dt_ * 1e3,
                 dt_ / dtc, dtc * 1e3, fire_active_ ? " (in a FIRE stage)" : "");
-  throw InstabilityError(e, trip.step, buf);
+  throw InstabilityError(e, trip.step, buf + instability_advice(dtc));
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::instability_advice(double dtc) const -> std::string {
+  if (dt_ > dtc * (1 + 1e-9)) return "Use a smaller dt or 'safety'.";
+  // Within the critical step the integration is stable for the bonds as
+  // they are, so the likely cause is a load no bond can hold: compare each
+  // applied load per element with a natural scale of the tube.
+  const TubeParams& p = host_.types.at(0);
+  const double force_scale = p.youngs * p.area;  // stretches a bond by its own length
+  std::string worst;
+  double worst_ratio = 0;
+  if (stage_)
+    for (const auto& a : stage_->actions) {
+      const GroupSpec* g = scene_.group(a.group);
+      if (!g || (a.type != "force" && a.type != "moment" && a.type != "velocity" && a.type != "angular_velocity")) continue;
+      const double mag = std::sqrt(a.value[0] * a.value[0] + a.value[1] * a.value[1] + a.value[2] * a.value[2]);
+      const double per_element = mag / std::max(1, g->last - g->first + 1);
+      double ratio = 0;
+      std::string unit, scale;
+      char num[96];
+      if (a.type == "force") {
+        ratio = per_element / force_scale, unit = "eV/A per element";
+        std::snprintf(num, sizeof num, "E A = %.3g eV/A, the force that stretches a bond by its own length", force_scale);
+      } else if (a.type == "moment") {
+        ratio = per_element / (force_scale * p.radius), unit = "eV per element";
+        std::snprintf(num, sizeof num, "E A R = %.3g eV", force_scale * p.radius);
+      } else if (a.type == "velocity") {
+        ratio = mag / guard_speed_, unit = "A/ps";
+        std::snprintf(num, sizeof num, "the guard's %.3g A/ps", guard_speed_);
+      } else {
+        ratio = mag / guard_spin_, unit = "rad/ps";
+        std::snprintf(num, sizeof num, "the guard's %.3g rad/ps", guard_spin_);
+      }
+      scale = num;
+      if (ratio > worst_ratio) {
+        char line[400];
+        std::snprintf(line, sizeof line, "the %s on group '%s' (%.3g %s, %.3g x %s)", a.type.c_str(), a.group.c_str(),
+                      a.type == "force" || a.type == "moment" ? per_element : mag, unit.c_str(), ratio, scale.c_str());
+        worst = line, worst_ratio = ratio;
+      }
+    }
+  std::string advice = "dt is within the critical step, so a smaller dt is unlikely to help: ";
+  if (worst.empty()) return advice + "look for elements started overlapping or far too close, or initial velocities far too large.";
+  return advice + "the largest load of stage '" + (stage_ ? stage_->name : std::string()) + "' is " + worst +
+         (worst_ratio > 0.01 ? "; reduce it, or ramp it in (ramp = \"linear\" or \"smooth\")."
+                             : "; it is small, so look for elements started overlapping or far too close.");
 }
 
 template <class ExecSpace>
