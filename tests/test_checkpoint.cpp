@@ -4,7 +4,9 @@
 // backends (CUDA; see kDeviceRestartTolerance); through the command-line runner
 // with stage changes after the restart; and a truncated, corrupt,
 // wrong-version or wrong-scene checkpoint is refused with the file and the
-// problem named, leaving every file already written in place.
+// problem named, leaving every file already written in place; and a forged
+// checkpoint (values edited, content hash recomputed) is refused with the
+// dataset, the first offending entry and the rule it breaks named.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -19,6 +21,7 @@
 #include "paper_scene.hpp"
 #include "backend_harness.hpp"
 #include "io/checkpoint_file.hpp"
+#include "run/checkpoint_rules.hpp"
 #include "run/runner.hpp"
 #include "scene_fixtures.hpp"
 #include "scratch_path.hpp"
@@ -467,4 +470,293 @@ TEST(CheckpointFile, WrongSceneOrStateIsRefusedAndNothingIsLost) {
   fs::remove(edited);
   fs::remove_all(dir);
   (void)rec;
+}
+
+// ---- forged checkpoints ------------------------------------------------------
+// The checksums and the content hash catch damage, not a deliberate edit:
+// write_checkpoint recomputes the hash, so each file below passes every
+// integrity check. The value rules refuse it at restart, naming the file, the
+// dataset or attribute, the first offending entry and the rule, before the
+// output folder is touched.
+
+namespace {
+
+// The runner's checkpoint at step 500: inside stage 2 ("free"), one stage
+// record in the history. Every forgery edits a copy.
+const io::CheckpointData& runner_checkpoint() {
+  static const io::CheckpointData c = [] {
+    const Scene sc = parse_paper_scene(kScene, "restart.toml");
+    const std::string dir = temp_path("forge_base");
+    fs::remove_all(dir);
+    RunOptions o = quiet_run(dir);
+    o.checkpoint_every = 250;
+    run_scene(sc, o);
+    io::CheckpointData d = io::read_checkpoint(dir + "/checkpoint.h5");
+    fs::remove_all(dir);
+    return d;
+  }();
+  return c;
+}
+
+io::CheckpointArray& array_named(io::CheckpointData& c, const std::string& name) {
+  for (auto& a : c.arrays)
+    if (a.name == name) return a;
+  throw std::logic_error("the checkpoint has no array " + name);
+}
+
+double& integrator_value(io::CheckpointData& c, const std::string& name) {
+  for (auto& [n, v] : c.integrator)
+    if (n == name) return v;
+  throw std::logic_error("the checkpoint has no integrator value " + name);
+}
+
+// Writes `forged` (hash recomputed), reads it back (it passes the integrity
+// checks), restarts the runner from it and expects a CheckpointError naming
+// the file and each fragment, with nothing written.
+void expect_forgery_refused(const io::CheckpointData& forged, const std::vector<std::string>& fragments) {
+  const std::string path = temp_path("forged.h5"), dir = temp_path("forged_run");
+  fs::remove_all(dir);
+  io::write_checkpoint(path, forged);
+  ASSERT_NO_THROW(io::read_checkpoint(path));
+  RunOptions r = quiet_run(dir);
+  r.restart = path;
+  try {
+    run_scene(parse_paper_scene(kScene, "restart.toml"), r);
+    ADD_FAILURE() << "a forged checkpoint was accepted; expected: " << fragments.front();
+  } catch (const io::CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("checkpoint " + path + ": ", 0), 0u) << msg;
+    for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+  EXPECT_FALSE(fs::exists(dir)) << "a refused restart wrote output";
+  fs::remove(path);
+  fs::remove_all(dir);
+}
+
+// Edits one array entry of the runner's checkpoint and expects the refusal.
+void expect_entry_refused(const std::string& name, std::size_t flat, double value,
+                          const std::vector<std::string>& fragments) {
+  io::CheckpointData c = runner_checkpoint();
+  io::CheckpointArray& a = array_named(c, name);
+  ASSERT_LT(flat, a.size()) << name;
+  if (a.is_integer) a.integer[flat] = static_cast<std::int64_t>(value);
+  else a.real[flat] = value;
+  expect_forgery_refused(c, fragments);
+}
+
+}  // namespace
+
+// The base itself, rewritten unchanged through read and write (a recomputed
+// hash), still restarts and ends exactly like the straight run.
+TEST(ForgedCheckpoint, UntouchedRewrittenCheckpointStillRestartsExactly) {
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
+  const std::string straight = temp_path("forge_straight"), cont = temp_path("forge_cont");
+  const std::string path = temp_path("rewritten.h5");
+  fs::remove_all(straight);
+  fs::remove_all(cont);
+  RunOptions o = quiet_run(straight);
+  o.checkpoint_every = 250;
+  const auto ref = run_scene(sc, o);
+  io::write_checkpoint(path, io::read_checkpoint(straight + "/checkpoint.h5"));
+  RunOptions r = quiet_run(cont);
+  r.restart = path;
+  const auto rr = run_scene(sc, r);
+  EXPECT_EQ(rr["restarted_from"]["step"], 500);
+  EXPECT_EQ(rr["final"], ref["final"]);
+  EXPECT_EQ(last_frame(cont + "/trajectory.h5", "position"), last_frame(straight + "/trajectory.h5", "position"));
+  fs::remove_all(straight);
+  fs::remove_all(cont);
+  fs::remove(path);
+}
+
+TEST(ForgedCheckpoint, BondEndOutOfRange) {
+  expect_entry_refused("bond.ends", 17 * 2 + 1, 5000,
+                       {"/views/bond.ends[17,1] = 5000 is not an element index (0 <= i < 36)"});
+  // beyond 32 bits: would wrap to a valid index in the int View
+  expect_entry_refused("bond.ends", 3 * 2, 4294967296.0 + 5, {"/views/bond.ends[3,0] = 4294967301 is not an element index"});
+}
+
+TEST(ForgedCheckpoint, BondEndsOfAnotherSystem) {
+  // a valid element, but not the one the scene bonds: another system
+  expect_entry_refused("bond.ends", 0, 20, {"/views/bond.ends[0,0] = 20 is not what this scene builds (0)", "a restart needs the scene"});
+}
+
+TEST(ForgedCheckpoint, TubeThatDoesNotExist) {
+  expect_entry_refused("element.tube", 5, 7, {"/views/element.tube[5] = 7 is not a tube index (0 <= t < 3)"});
+  expect_entry_refused("element.tube", 5, 2, {"/views/element.tube[5] = 2 is not what this scene builds (0)"});
+  expect_entry_refused("element.index", 30, 12, {"/views/element.index[30] = 12 is not an element index within a tube (0 <= i < 12)"});
+}
+
+TEST(ForgedCheckpoint, NegativeOrChangedMass) {
+  expect_entry_refused("element.mass", 4, -1.0, {"/views/element.mass[4] = -1 is not a positive finite number"});
+  const double m = runner_checkpoint().find("element.mass")->real[4];
+  expect_entry_refused("element.mass", 4, m * (1 + 1e-9), {"/views/element.mass[4] = ", "is not what this scene builds (" + exact_number_text(m) + " to a relative 1e-12)"});
+  expect_entry_refused("element.inertia", 0, 0.0, {"/views/element.inertia[0] = 0 is not a positive finite number"});
+  expect_entry_refused("element.radius", 35, std::nan(""), {"/views/element.radius[35] = nan is not a positive finite number"});
+  const double k = runner_checkpoint().find("bond.stiffness")->real[9];
+  expect_entry_refused("bond.stiffness", 9, 2 * k, {"/views/bond.stiffness[2,1] = ", "is not what this scene builds"});
+}
+
+TEST(ForgedCheckpoint, NonFiniteDynamicState) {
+  expect_entry_refused("element.x", 3 * 3 + 1, std::nan(""), {"/views/element.x[3,1] = nan is not finite"});
+  expect_entry_refused("element.v", 0, HUGE_VAL, {"/views/element.v[0,0] = inf is not finite"});
+  expect_entry_refused("element.torque", 5, -HUGE_VAL, {"/views/element.torque[1,2] = -inf is not finite"});
+  expect_entry_refused("bond.incremental.shear_force", 4, std::nan(""), {"/views/bond.incremental.shear_force[1,1] = nan is not finite"});
+  expect_entry_refused("vdw.neighbor_list.build_positions", 2, std::nan(""),
+                       {"/views/vdw.neighbor_list.build_positions[0,2] = nan is not finite"});
+}
+
+TEST(ForgedCheckpoint, QuaternionThatCannotBeNormalised) {
+  io::CheckpointData c = runner_checkpoint();
+  io::CheckpointArray& q = array_named(c, "element.q");
+  for (int k = 0; k < 4; ++k) q.real[7 * 4 + k] = 0;
+  expect_forgery_refused(c, {"/views/element.q[7] = (0, 0, 0, 0) is not a unit quaternion (norm 0, must be 1 within 1e-06)"});
+  c = runner_checkpoint();
+  array_named(c, "element.q").real[2 * 4] *= 1.001;  // off the unit sphere by far more than renormalisation leaves
+  expect_forgery_refused(c, {"/views/element.q[2] = (", "is not a unit quaternion"});
+  c = runner_checkpoint();
+  io::CheckpointArray& n = array_named(c, "bond.incremental.normal");
+  n.real[0] = n.real[1] = n.real[2] = 0;
+  expect_forgery_refused(c, {"/views/bond.incremental.normal[0] = (0, 0, 0) is not a unit vector"});
+}
+
+TEST(ForgedCheckpoint, BadDofMask) {
+  expect_entry_refused("element.dof_mask", 2, 64, {"/views/element.dof_mask[2] = 64 is not a DOF mask of kDof* bits (0 <= v <= 63)"});
+  expect_entry_refused("element.dof_mask", 2, -1, {"/views/element.dof_mask[2] = -1 is not a DOF mask"});
+}
+
+TEST(ForgedCheckpoint, GuardTripInACheckedState) {
+  expect_entry_refused("integrator.guard_tripped", 9, 120, {"/views/integrator.guard_tripped[9] = 120 is not -1 (never tripped"});
+}
+
+TEST(ForgedCheckpoint, NegativeNeighbourBuildCount) {
+  expect_entry_refused("vdw.neighbor_list.builds", 0, -3, {"/views/vdw.neighbor_list.builds[0] = -3 is not a build count (v >= 0)"});
+}
+
+TEST(ForgedCheckpoint, RunAttributes) {
+  io::CheckpointData c = runner_checkpoint();
+  c.last_frame_step = c.step + 1;
+  expect_forgery_refused(c, {"/run@last_frame_step = 501 is not -1 (no frame yet) or a step up to /run@step = 500"});
+  c = runner_checkpoint();
+  c.last_frame_step = -2;
+  expect_forgery_refused(c, {"/run@last_frame_step = -2"});
+  c = runner_checkpoint();
+  c.dt = -c.dt;
+  expect_forgery_refused(c, {"/run@dt_ps = -", "is not a positive finite time step"});
+  c = runner_checkpoint();
+  c.dt *= 10;
+  expect_forgery_refused(c, {"/run@dt_ps = ", "exceeds this scene's critical time step"});
+  c = runner_checkpoint();
+  c.time += 1;
+  expect_forgery_refused(c, {"/run@time_ps = ", "is not /run@step * /run@dt_ps"});
+  c = runner_checkpoint();
+  c.stage_index = 2;
+  expect_forgery_refused(c, {"/run@stage_index = 2 is not a stage of this scene (0 <= s < 2)"});
+  c = runner_checkpoint();
+  c.stage_start = 0;  // stage 2 then would have ended at step 200
+  expect_forgery_refused(c, {"/run@step = 500 does not lie in stage 1 (\"free\", 200 steps) starting at /run@stage_start = 0"});
+}
+
+TEST(ForgedCheckpoint, IntegratorValues) {
+  io::CheckpointData c = runner_checkpoint();
+  integrator_value(c, "fire.dt") = std::nan("");
+  expect_forgery_refused(c, {"/run/integrator@fire.dt = nan is not finite"});
+  c = runner_checkpoint();
+  integrator_value(c, "fire.n_pos") = 2.5;
+  expect_forgery_refused(c, {"/run/integrator@fire.n_pos = 2.5 is not a count of steps"});
+  c = runner_checkpoint();
+  integrator_value(c, "pending_close") = 1;  // a leapfrog scene
+  expect_forgery_refused(c, {"/run/integrator@pending_close = 1", "this scene integrates with leapfrog"});
+  c = runner_checkpoint();
+  integrator_value(c, "last_move_dt") = -1;
+  expect_forgery_refused(c, {"/run/integrator@last_move_dt = -1 is not a time step"});
+  c = runner_checkpoint();
+  c.integrator.emplace_back("extra", 0.0);
+  expect_forgery_refused(c, {"holds the integrator value 'extra' that this run does not have"});
+}
+
+TEST(ForgedCheckpoint, RunHistory) {
+  io::CheckpointData c = runner_checkpoint();
+  ASSERT_EQ(c.stage_index, 1);
+  ASSERT_EQ(nlohmann::json::parse(c.history).size(), 1u);
+  c.history = "{\"name\": \"push\"}";
+  expect_forgery_refused(c, {"/run/history is not a list of stage records"});
+  c.history = "[{\"name\": ";
+  expect_forgery_refused(c, {"/run/history is not valid JSON"});
+  // more records than stages before the checkpoint's stage
+  nlohmann::json h = nlohmann::json::parse(runner_checkpoint().history);
+  h.push_back(h[0]);
+  c.history = h.dump();
+  expect_forgery_refused(c, {"/run/history holds 2 stage records, but a checkpoint in stage /run@stage_index = 1 follows at most 1"});
+  // a record of another stage, a missing field, a first step past the checkpoint's stage
+  h = nlohmann::json::parse(runner_checkpoint().history);
+  h[0]["name"] = "free";
+  c.history = h.dump();
+  expect_forgery_refused(c, {"/run/history[0] records stage \"free\" (dynamics), but stage 0 of this scene is \"push\""});
+  h = nlohmann::json::parse(runner_checkpoint().history);
+  h[0].erase("steps");
+  c.history = h.dump();
+  expect_forgery_refused(c, {"/run/history[0] has no integer field 'steps'"});
+  h = nlohmann::json::parse(runner_checkpoint().history);
+  h[0]["first_step"] = 450;
+  c.history = h.dump();
+  expect_forgery_refused(c, {"/run/history[0].first_step = 450 is not in [0, /run@stage_start = 400]"});
+  h = nlohmann::json::parse(runner_checkpoint().history);
+  h[0]["steps"] = 401;
+  c.history = h.dump();
+  expect_forgery_refused(c, {"/run/history[0].steps = 401 is not in [0, 400]"});
+}
+
+// The total formulation's bond reference, through Simulation::restore.
+TEST(ForgedCheckpoint, TotalBondReference) {
+  std::string text = kScene;
+  text.replace(text.find("[vdw]"), 5, "[bonds]\nformulation = \"total\"\n[vdw]");
+  const Scene sc = parse_paper_scene(text, "total.toml");
+  const io::CheckpointData good = small_checkpoint(sc);
+  auto expect_refused = [&](const io::CheckpointData& c, const std::string& fragment) {
+    const HostSystem h = build_system(sc);
+    Simulation<Kokkos::DefaultHostExecutionSpace> sim(sc, h);
+    try {
+      sim.restore(c, "memory");
+      ADD_FAILURE() << "accepted; expected " << fragment;
+    } catch (const io::CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  {
+    const HostSystem h = build_system(sc);
+    Simulation<Kokkos::DefaultHostExecutionSpace> sim(sc, h);
+    EXPECT_NO_THROW(sim.restore(good, "memory"));
+  }
+  io::CheckpointData c = good;
+  io::CheckpointArray& f = array_named(c, "bond.total.reference_frame_j");
+  for (int k = 0; k < 4; ++k) f.real[4 * 3 + k] = 0;
+  expect_refused(c, "checkpoint memory: /views/bond.total.reference_frame_j[3] = (0, 0, 0, 0) is not a unit quaternion");
+  c = good;
+  array_named(c, "bond.total.reference_length").real[1] = -2;
+  expect_refused(c, "/views/bond.total.reference_length[1] = -2 is not a positive finite number");
+}
+
+// A stage index past 32 bits would wrap to a valid one in memory, and the
+// content hash is computed over that wrapped value: the reader refuses it.
+TEST(ForgedCheckpoint, StageIndexBeyond32Bits) {
+  const Scene sc = parse_paper_scene(kScene, "restart.toml");
+  const std::string p = temp_path("wrap.h5");
+  io::write_checkpoint(p, small_checkpoint(sc));  // stage 0
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  // (replaced, not rewritten in place: HDF5 1.10 cannot write an attribute of this file's layout in place)
+  const hid_t run = H5Gopen2(f, "run", H5P_DEFAULT);
+  ASSERT_GE(H5Adelete(run, "stage_index"), 0);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(run, "stage_index", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+  const std::int64_t wrapped = std::int64_t(1) << 32;
+  ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT64, &wrapped), 0);
+  H5Sclose(space);
+  H5Gclose(run);
+  H5Aclose(a);
+  H5Fclose(f);
+  expect_checkpoint_error(p, {"/run@stage_index = 4294967296 is not a stage index"});
+  fs::remove(p);
 }

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <sstream>
 
 namespace cntdem::io {
@@ -315,10 +316,11 @@ CheckpointData read_checkpoint(const std::string& path) {
   CheckpointData d;
   if (H5Aexists(f.file, "format") <= 0 || f.read_string(f.file, "/", "format") != kFormat)
     fail("is an HDF5 file but not a cntdem checkpoint (no format = \"cntdem-checkpoint\" attribute)");
-  d.version = static_cast<int>(f.read_int(f.file, "/", "version"));
-  if (d.version != CheckpointData::kFormatVersion)
-    fail("has format version " + std::to_string(d.version) + "; this build of cntdem reads version " +
+  const std::int64_t version = f.read_int(f.file, "/", "version");
+  if (version != CheckpointData::kFormatVersion)
+    fail("has format version " + std::to_string(version) + "; this build of cntdem reads version " +
          std::to_string(CheckpointData::kFormatVersion));
+  d.version = static_cast<int>(version);
   d.program_version = f.read_string(f.file, "/", "program_version");
   d.git_hash = f.read_string(f.file, "/", "git_hash");
   d.created = f.read_string(f.file, "/", "created");
@@ -329,7 +331,12 @@ CheckpointData read_checkpoint(const std::string& path) {
     d.step = f.read_int(run, "/run", "step");
     d.dt = f.read_double(run, "/run", "dt_ps");
     d.time = f.read_double(run, "/run", "time_ps");
-    d.stage_index = static_cast<int>(f.read_int(run, "/run", "stage_index"));
+    // (an int in memory: a value that does not fit would wrap into a valid one)
+    const std::int64_t stage_index = f.read_int(run, "/run", "stage_index");
+    if (stage_index < 0 || stage_index > std::numeric_limits<int>::max())
+      fail("/run@stage_index = " + std::to_string(stage_index) + " is not a stage index (0 <= s <= " +
+           std::to_string(std::numeric_limits<int>::max()) + ")");
+    d.stage_index = static_cast<int>(stage_index);
     d.stage_start = f.read_int(run, "/run", "stage_start");
     d.last_frame_step = f.read_int(run, "/run", "last_frame_step");
     d.history = f.read_text(run, "/run/history", "history");

@@ -56,7 +56,7 @@ struct CheckpointData {
   // the integrator's state between steps, by name (e.g. last_move_dt, FIRE's dt)
   std::vector<std::pair<std::string, double>> integrator;
   long last_frame_step = -1;     // last trajectory frame written before the checkpoint
-  std::string history;           // JSON array: the stage records of the run so far
+  std::string history = "[]";    // JSON array: the stage records of the run so far
   std::vector<CheckpointArray> arrays;
 
   const CheckpointArray* find(const std::string& name) const;

@@ -2,6 +2,7 @@
 // The force effects a scene can ask for, as pipeline stages: each owns its
 // kernels and state, has a label, and is built only when the scene lists it.
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,16 @@ class BondStage final : public ForceStage<ExecSpace> {
   // The bond memory Views: forces().for_each_state_view(visit).
   const BondForces<ExecSpace>& forces() const { return bonds_; }
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
-    bonds_.for_each_state_view([&](const char* name, const auto& view) { r.add(std::string("bond.incremental.") + name, view); });
+    bonds_.for_each_state_view([&](const char* name, const auto& view) {
+      r.add(std::string("bond.incremental.") + name, view, {memory_rule(name)});
+    });
+  }
+  // The normal is the unit bond direction; the rest is force and moment memory.
+  static ValueRule memory_rule(const std::string& name) {
+    if (name == "normal") return ValueRule::unit_rows("a unit vector");
+    if (name == "normal_force" || name == "shear_force" || name == "twist_moment" || name == "bend_moment")
+      return ValueRule::finite();
+    throw std::logic_error("BondStage: no checkpoint value rule for the bond memory '" + name + "'");
   }
 
  private:
@@ -72,8 +82,9 @@ class VdwStage final : public ForceStage<ExecSpace> {
   // last built, so a restart rebuilds it at those positions (then puts the
   // current ones back): the continuation sees exactly the same list.
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
-    r.add("vdw.neighbor_list.build_positions", nlist_.build_positions());
-    r.add("vdw.neighbor_list.builds", build_count_);
+    r.add("vdw.neighbor_list.build_positions", nlist_.build_positions(), {ValueRule::finite()});
+    r.add("vdw.neighbor_list.builds", build_count_,
+          {ValueRule::integers_from(0, "a build count")});
   }
   void after_restore(const SystemState<ExecSpace>& s) override {
     nlist_.set_build_count(0);  // never built yet: the next step builds it

@@ -3,18 +3,23 @@
 // pipeline of force stages the scene asked for, the stage protocol (loads,
 // drives, stop criteria) and the time integration (leapfrog, velocity Verlet,
 // or FIRE minimisation in a stage that asks for it).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "bend_loop_drive.hpp"
 #include "build/host_system.hpp"
 #include "run/box_setup.hpp"
+#include "run/checkpoint_rules.hpp"
 #include "fire.hpp"
 #include "group_actions.hpp"
 #include "leapfrog.hpp"
@@ -589,17 +594,116 @@ auto Simulation<ExecSpace>::validate_protocol() const -> void {
       if (a.type == "bend_loop") make_bend_loop_drive(a);
 }
 
+// The run data of a checkpoint (/run, /run/integrator, /run/history), checked
+// against the scene before a restore uses any of it: a file edited with its
+// content hash recomputed passes the integrity checks, not these. (The arrays
+// are checked by the state registry, with the rules they are registered with.)
+// `integrator_names`: the integrator values this build keeps. Throws
+// io::CheckpointError naming the file, the attribute, its value and the rule.
+inline void check_checkpoint_run_data(const io::CheckpointData& c, const Scene& scene, const HostSystem& host,
+                                      const std::vector<std::string>& integrator_names, const std::string& file) {
+  auto refuse = [&](const std::string& what) { throw io::CheckpointError(file, what); };
+  auto num = [](double v) { return exact_number_text(v); };
+  const long nst = static_cast<long>(scene.stages.size());
+  if (c.stage_index < 0 || c.stage_index >= nst)
+    refuse("/run@stage_index = " + std::to_string(c.stage_index) + " is not a stage of this scene (0 <= s < " +
+           std::to_string(nst) + ")");
+  const StageSpec& stage = scene.stages[c.stage_index];
+  if (c.step < 0) refuse("/run@step = " + std::to_string(c.step) + " is not a step (step >= 0)");
+  if (c.stage_start < 0 || c.step < c.stage_start || c.step - c.stage_start >= stage.steps)
+    refuse("/run@step = " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) + " (\"" +
+           stage.name + "\", " + std::to_string(stage.steps) + " steps) starting at /run@stage_start = " +
+           std::to_string(c.stage_start));
+  if (!(std::isfinite(c.dt) && c.dt > 0)) refuse("/run@dt_ps = " + num(c.dt) + " is not a positive finite time step");
+  // (not compared with the scene's own choice: the run goes on with the step it was made with)
+  const double dtc = critical_time_step(host, scene);
+  if (c.dt > dtc * (1 + 1e-12) && !scene.time.allow_above_critical)
+    refuse("/run@dt_ps = " + num(c.dt) + " exceeds this scene's critical time step " + num(dtc) +
+           " ps, and the scene does not set allow_above_critical");
+  const double time = static_cast<double>(c.step) * c.dt;
+  if (!(std::fabs(c.time - time) <= 1e-12 * std::fabs(time)))
+    refuse("/run@time_ps = " + num(c.time) + " is not /run@step * /run@dt_ps = " + num(time));
+  if (c.last_frame_step < -1 || c.last_frame_step > c.step)
+    refuse("/run@last_frame_step = " + std::to_string(c.last_frame_step) +
+           " is not -1 (no frame yet) or a step up to /run@step = " + std::to_string(c.step));
+
+  // the integrator: exactly the values this build keeps, each finite and in its range
+  std::vector<std::string> seen;
+  for (const auto& [name, v] : c.integrator) {
+    const std::string where = "/run/integrator@" + name;
+    if (std::find(integrator_names.begin(), integrator_names.end(), name) == integrator_names.end())
+      refuse("holds the integrator value '" + name + "' that this run does not have (written by another build?)");
+    if (std::find(seen.begin(), seen.end(), name) != seen.end()) refuse(where + " is given twice");
+    seen.push_back(name);
+    if (!std::isfinite(v)) refuse(where + " = " + num(v) + " is not finite");
+    auto in = [&](double lo, double hi, const std::string& what) {
+      if (!(v >= lo && v <= hi)) refuse(where + " = " + num(v) + " is not " + what);
+    };
+    auto whole = [&](double hi, const std::string& what) {
+      if (!(v >= 0 && v <= hi && v == std::floor(v))) refuse(where + " = " + num(v) + " is not " + what);
+    };
+    if (name == "last_move_dt") in(0, HUGE_VAL, "a time step (>= 0)");
+    if (name == "fire.dt") in(0, HUGE_VAL, "a FIRE step (>= 0)");
+    if (name == "fire.alpha") in(0, 1, "a FIRE mixing factor (0 <= alpha <= 1)");
+    if (name == "fire.n_pos") whole(std::numeric_limits<int>::max(), "a count of steps (a whole number >= 0)");
+    if (name == "fire.restarts") whole(9e18, "a count of restarts (a whole number >= 0)");
+    if (name == "pending_close") {
+      if (v != 0 && v != 1) refuse(where + " = " + num(v) + " is not 0 or 1");
+      if (v == 1 && scene.time.integrator != "velocity_verlet")
+        refuse(where + " = 1 (a velocity Verlet step awaiting its closing half kick), but this scene integrates with " +
+               scene.time.integrator);
+    }
+  }
+  for (const auto& name : integrator_names)
+    if (std::find(seen.begin(), seen.end(), name) == seen.end())
+      refuse("lacks the integrator value '" + name + "' (written by another build?)");
+
+  // the run history: the records of the stages before the checkpoint's stage
+  // (the runner keeps one per finished stage; a bare Simulation none), in the
+  // scene's order, one after the other
+  nlohmann::json history;
+  try {
+    history = nlohmann::json::parse(c.history);
+  } catch (const std::exception& e) {
+    refuse(std::string("/run/history is not valid JSON: ") + e.what());
+  }
+  if (!history.is_array()) refuse("/run/history is not a list of stage records");
+  if (history.size() > static_cast<std::size_t>(c.stage_index))
+    refuse("/run/history holds " + std::to_string(history.size()) + " stage records, but a checkpoint in stage " +
+           "/run@stage_index = " + std::to_string(c.stage_index) + " follows at most " + std::to_string(c.stage_index) +
+           " (one per stage before it)");
+  long end = 0;  // where the previous record's stage ended
+  for (std::size_t k = 0; k < history.size(); ++k) {
+    const nlohmann::json& r = history[k];
+    const std::string where = "/run/history[" + std::to_string(k) + "]";
+    if (!r.is_object()) refuse(where + " is not a stage record (an object)");
+    for (const char* f : {"name", "method", "ended_by"})
+      if (!r.contains(f) || !r[f].is_string()) refuse(where + " has no text field '" + f + "'");
+    for (const char* f : {"first_step", "steps"})
+      if (!r.contains(f) || !r[f].is_number_integer()) refuse(where + " has no integer field '" + f + "'");
+    if (!r.contains("start_time_ps") || !r["start_time_ps"].is_number() || !std::isfinite(r["start_time_ps"].get<double>()))
+      refuse(where + " has no finite field 'start_time_ps'");
+    const StageSpec& st = scene.stages[k];
+    if (r["name"] != st.name || r["method"] != st.method)
+      refuse(where + " records stage \"" + r["name"].get<std::string>() + "\" (" + r["method"].get<std::string>() +
+             "), but stage " + std::to_string(k) + " of this scene is \"" + st.name + "\" (" + st.method + ")");
+    const long first = r["first_step"].get<long>(), steps = r["steps"].get<long>();
+    if (first < end || first > c.stage_start)
+      refuse(where + ".first_step = " + std::to_string(first) + " is not in [" + std::to_string(end) +
+             ", /run@stage_start = " + std::to_string(c.stage_start) + "] (after the previous stage, before the checkpoint's)");
+    if (steps < 0 || steps > c.stage_start - first)
+      refuse(where + ".steps = " + std::to_string(steps) + " is not in [0, " + std::to_string(c.stage_start - first) +
+             "] (the stage ends by /run@stage_start = " + std::to_string(c.stage_start) + ")");
+    end = first + steps;
+  }
+}
+
 template <class ExecSpace>
 auto Simulation<ExecSpace>::restore(const io::CheckpointData& c, const std::string& file) -> void {
-  const long nst = static_cast<long>(scene_.stages.size());
-  if (c.stage_index < 0 || c.stage_index >= nst)
-    throw io::CheckpointError(file, "stage index " + std::to_string(c.stage_index) + " is not a stage of this scene (it has " +
-                                        std::to_string(nst) + ")");
-  if (c.step < 0 || c.stage_start < 0 || c.step < c.stage_start ||
-      c.step - c.stage_start >= scene_.stages[c.stage_index].steps)
-    throw io::CheckpointError(file, "step " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) +
-                                        " starting at step " + std::to_string(c.stage_start));
-  if (!(c.dt > 0 && std::isfinite(c.dt))) throw io::CheckpointError(file, "time step " + std::to_string(c.dt) + " ps is invalid");
+  // every value is checked before any is used (the arrays in registry_.load)
+  std::vector<std::string> integrator_names;
+  for (const auto& nv : integrator_values(Clock{})) integrator_names.push_back(nv.first);
+  check_checkpoint_run_data(c, scene_, host_, integrator_names, file);
   dt_ = c.dt;  // the run goes on with the step it was made with
   restore_from(c, Registry::Copy::Live, clock_from(c, file), file);
 }
@@ -677,21 +781,35 @@ auto Simulation<ExecSpace>::set_damping(double local_alpha, double viscous_rate)
 
 template <class ExecSpace>
 auto Simulation<ExecSpace>::register_state() -> void {
-  registry_.add("element.x", s_.x);
-  registry_.add("element.v", s_.v);
-  registry_.add("element.omega", s_.omega);
-  registry_.add("element.q", s_.q);
-  registry_.add("element.force", s_.force);
-  registry_.add("element.torque", s_.torque);
-  registry_.add("element.mass", s_.mass);
-  registry_.add("element.inertia", s_.inertia);
-  registry_.add("element.radius", s_.radius);
-  registry_.add("element.tube", s_.tube);
-  registry_.add("element.index", s_.index);
-  registry_.add("element.dof_mask", s_.dof_mask);
-  registry_.add("bond.ends", s_.bond_ends);
-  registry_.add("bond.stiffness", s_.bond_stiffness);
-  registry_.add("integrator.guard_tripped", guard_.tripped);  // all -1 in a healthy state
+  // Each View with the rules a checkpoint's values must keep to be restored
+  // (run/checkpoint_rules.hpp); a range rule goes before as_built, so that a
+  // value out of range is named as such.
+  using Rule = ValueRule;
+  const std::int64_t tubes = static_cast<std::int64_t>(host_.tubes.size());
+  std::int64_t longest_tube = 0;
+  for (const auto& t : host_.tubes) longest_tube = std::max<std::int64_t>(longest_tube, t.count);
+  // the dynamic state: finite; orientations unit (live runs renormalise them every step)
+  registry_.add("element.x", s_.x, {Rule::finite()});
+  registry_.add("element.v", s_.v, {Rule::finite()});
+  registry_.add("element.omega", s_.omega, {Rule::finite()});
+  registry_.add("element.q", s_.q, {Rule::unit_rows("a unit quaternion")});
+  registry_.add("element.force", s_.force, {Rule::finite()});
+  registry_.add("element.torque", s_.torque, {Rule::finite()});
+  // static data: exactly what the scene builds
+  registry_.add("element.mass", s_.mass, {Rule::positive(), Rule::as_built()});
+  registry_.add("element.inertia", s_.inertia, {Rule::positive(), Rule::as_built()});
+  registry_.add("element.radius", s_.radius, {Rule::positive(), Rule::as_built()});
+  registry_.add("element.tube", s_.tube, {Rule::index_below(tubes, "a tube index", 't'), Rule::as_built()});
+  registry_.add("element.index", s_.index,
+                {Rule::index_below(longest_tube, "an element index within a tube"), Rule::as_built()});
+  registry_.add("bond.ends", s_.bond_ends, {Rule::index_below(host_.n, "an element index"), Rule::as_built()});
+  registry_.add("bond.stiffness", s_.bond_stiffness, {Rule::finite(), Rule::as_built()});
+  // the held DOFs the stage's actions set: any combination of the kDof* bits
+  registry_.add("element.dof_mask", s_.dof_mask, {Rule::integers_in(0, kDofAll, "a DOF mask of kDof* bits")});
+  // the step an element tripped the stability guard at: a checkpoint holds
+  // only states that passed the stability check, and any trip fails it
+  registry_.add("integrator.guard_tripped", guard_.tripped,
+                {Rule::integers_in(-1, -1, "-1 (never tripped: a checkpoint holds only states that passed the stability check)")});
   for (const auto& st : stages_) st->checkpoint_views(registry_);
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 // The bonds effect with the total (objective) formulation: forces from the
 // current state against the reference formed when the stage is built.
+#include <stdexcept>
+#include <string>
+
 #include "bond_forces_total.hpp"
 #include "run/force_stages.hpp"
 
@@ -21,7 +24,15 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
   // The reference-state Views: forces().for_each_state_view(visit).
   const BondForcesTotal<ExecSpace>& forces() const { return bonds_; }
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
-    bonds_.for_each_state_view([&](const char* name, const auto& view) { r.add(std::string("bond.total.") + name, view); });
+    bonds_.for_each_state_view([&](const char* name, const auto& view) {
+      r.add(std::string("bond.total.") + name, view, {reference_rule(name)});
+    });
+  }
+  // A rest length, and each end's bond frame as a (normalised) quaternion.
+  static ValueRule reference_rule(const std::string& name) {
+    if (name == "reference_length") return ValueRule::positive();
+    if (name == "reference_frame_i" || name == "reference_frame_j") return ValueRule::unit_rows("a unit quaternion");
+    throw std::logic_error("TotalBondStage: no checkpoint value rule for the bond reference '" + name + "'");
   }
 
  private:
