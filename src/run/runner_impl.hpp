@@ -437,8 +437,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
             checkpoints && ((step % checkpoint_every == 0 && step != restart_step) || signal);
         const bool health = regular || checkpoint_due || k == k0;
         if (health) {
+          // the mark goes with a snapshot: none is taken where a stage began
+          // right after an early stop (forces already computed at this step),
+          // and the good state there still belongs to the previous stage
+          if (sim.at_step_start()) pending_mark = {stages.size(), last_frame_step};
           sim.take_snapshot();
-          pending_mark = {stages.size(), last_frame_step};
         }
         physics([&] { sim.compute_forces(); });
         // a frame at every stage start (and restart) too, so pictures can show each stage's state
