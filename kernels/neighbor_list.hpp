@@ -14,7 +14,7 @@
 // found exactly once, at its minimum image.
 //
 // Row offsets are 64-bit: a dense bundle at 10^7 elements holds ~3.3e9 pairs
-// within cutoff + skin (README, "Neighbour list size"), beyond int's 2^31.
+// within cutoff + skin (docs/scene_reference.md, "Neighbour list size"), beyond int's 2^31.
 #include "system_state.hpp"
 #include "vec3.hpp"
 #include "wrap_positions.hpp"

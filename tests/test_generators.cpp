@@ -142,7 +142,7 @@ TEST(Generators, BundleIsAHexagonalLatticeAtTheVdwEquilibrium) {
   double V, dV;
   law.energy(p.L0 / p.tube_radius - 2.0, V, dV);
   EXPECT_LT(std::fabs(dV), 1e-9 * std::fabs(V));
-  EXPECT_NEAR(p.L0, 23.92, 0.01);  // DESIGN.md: L0 ~ 23.9 A
+  EXPECT_NEAR(p.L0, 23.92, 0.01);  // hand estimate: L0 ~ 23.9 A
   EXPECT_TRUE(h.box.periodic[0] && h.box.periodic[1] && h.box.periodic[2]);
   EXPECT_NEAR(h.box.hi[2] - h.box.lo[2], (h.generated.tube_elements - 1) * p.spacing + p.L0, 1e-9);
   // lateral distances between tube columns (minimum image): six neighbours

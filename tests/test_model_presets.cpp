@@ -66,7 +66,7 @@ TEST(ModelPresets, TheMainJobsRingIsThePapersModel) {
 }
 
 TEST(ModelPresets, PresetTableMatchesTheDocumentedChoices) {
-  // the two presets and their order are what README "Accuracy and cost" documents
+  // the two presets and their order are what docs/validation.md "Accuracy and cost" documents
   ASSERT_EQ(model_presets().size(), 2u);
   EXPECT_STREQ(model_presets()[0].name, "paper");
   EXPECT_STREQ(model_presets()[1].name, "recommended");

@@ -175,7 +175,7 @@ TEST(PaperTables, Table3VdwContact) {
 // ---------------------------------------------------------------- Eq. (1) and derived values
 TEST(Eq1, EquilibriumMatchesDesignValues) {
   const TubeParams p = paper_mwcnt();
-  // DESIGN.md quotes D0 ~ 0.352, L0 ~ 23.9 A, gap ~ 3.6 A, V0 ~ -1.38 eV, V_c ~ -1.2 meV, dt_c ~ 18 fs;
+  // hand estimates: D0 ~ 0.352, L0 ~ 23.9 A, gap ~ 3.6 A, V0 ~ -1.38 eV, V_c ~ -1.2 meV, dt_c ~ 18 fs;
   // tolerances are half a unit of the quoted last digit.
   EXPECT_NEAR(p.D0, 0.352, 0.0005);
   EXPECT_NEAR(p.L0, 23.9, 0.05);
@@ -399,10 +399,10 @@ TEST(Builders, SceneCellsPerElementReachesThePreset) {
 TEST(Report, ListsEveryTableWithPaperColumnForPreset) {
   const std::string s = params_report(paper_mwcnt());
   for (const char* key : {"Table 1", "Table 2", "Table 3", "Derived", "k_n", "k_s", "eps'", "D0", "L0",
-                          "V0", "dt_c", "TPa", "GPa", "eV um", "2.81", "10.77", "paper", "DESIGN", "5.06"})
+                          "V0", "dt_c", "TPa", "GPa", "eV um", "2.81", "10.77", "paper", "estimate", "5.06"})
     EXPECT_NE(s.find(key), std::string::npos) << key;
   const std::string g = params_report(tube_from_walls({{6, 6}}, 2, ModuliSource::ShellTheory));
-  EXPECT_EQ(g.find("DESIGN"), std::string::npos);  // no reference column for non-paper tubes
+  EXPECT_EQ(g.find("estimate"), std::string::npos);  // no reference column for non-paper tubes
   EXPECT_NE(g.find("shell theory"), std::string::npos);
 }
 

@@ -79,7 +79,7 @@ TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
   ASSERT_EQ(a.dt(), b.dt());
   // step 0: bonds are stress-free, the force is the vdW pair's; later steps
   // add the bond forces and moments of the incremental law
-  double worst_f = 0, worst_t = 0;  // largest relative differences, for the README's case 8
+  double worst_f = 0, worst_t = 0;  // largest relative differences, for stability case 8 (docs/validation.md)
   for (int step = 0; step < 6; ++step) {
     a.compute_forces();
     b.compute_forces();

@@ -39,7 +39,7 @@ TEST(VdwLaw, EquilibriumMatchesEq1) {
   const VdwEq1 law = paper_law();
   double V, g;
   law.pair(p.L0 * p.L0, V, g);
-  // the well depth is 1.38 eV per element pair (DESIGN.md), force ~0 at L0
+  // the well depth is 1.38 eV per element pair (hand estimate), force ~0 at L0
   EXPECT_NEAR(V, -1.38, 0.01);
   EXPECT_LT(std::fabs(g * p.L0), 1e-9);
   EXPECT_NEAR(p.L0, 23.9, 0.05);

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""What accuracy costs in time: the cntdem accuracy study (issue 4).
+"""What accuracy costs in time: the cntdem accuracy study.
 
     /usr/bin/python3 perf/accuracy/accuracy.py [--quick] [--out DIR] [--jobs N]
     (or `cntdem accuracy [--quick] [--out DIR]`, or perf/accuracy/run.sh)

@@ -62,7 +62,7 @@ def main(argv):
         return r.get(key), r.get("measure") or {}
 
     e, _ = base("vdw_curve")
-    if e is not None and not 0.005 < e < 0.15:  # Eq. (1) vs Eq. (2): 3-5% of the well depth (README)
+    if e is not None and not 0.005 < e < 0.15:  # Eq. (1) vs Eq. (2): 3-5% of the well depth (docs/model.md)
         bad.append(f"vdw_curve: baseline Eq. (1) vs Eq. (2) error {e:.3g} outside (0.5%, 15%)")
     _, m = base("adhesion")
     if m and abs(m["spacing"] - 23.919) > 0.03:  # settles at the Eq. (1) minimum L0 = 23.919 A

@@ -14,7 +14,7 @@ result is the baseline's.
 A value the program does not know yet (the scene parser refuses the key or the
 value) makes the setting "not available" instead of failing the study; as the
 knobs land in the program they simply start to run. The key names follow the
-scene options documented in README.md.
+scene options documented in docs/scene_reference.md.
 """
 
 # Setting: (id, knob, value label, overrides, in_quick, in_ring)
@@ -45,7 +45,7 @@ REFERENCE_FROM = ["vdw-eq2", "vdw-multi", "vdw-tapered", "bonds-total", "verlet"
 # per element doubles the elements, 0.25 dt_c doubles the steps: ~6x, ~10 min).
 RING_REFERENCE_SKIP = ["dt-0.25", "cells-1"]
 
-# A candidate default: chosen from the front of a full run (see README,
+# A candidate default: chosen from the front of a full run (see docs/validation.md,
 # "Accuracy and cost"). Settings not available are left out of it.
 RECOMMENDED_FROM = ["vdw-eq2", "vdw-multi", "vdw-tapered", "dt-0.8"]
 

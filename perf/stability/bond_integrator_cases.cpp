@@ -83,7 +83,7 @@ bool energy() {
         l = bending_energy<E>(f, integ, 9.0, long_ps, every);
       } catch (const InstabilityError& e) {
         // the incremental law pumps energy into the undamped tube until the
-        // stability guard stops it (README, case 2): its measured limit
+        // stability guard stops it (docs/validation.md, case 2): its measured limit
         std::printf("| %s | %s | %.0f ps at 9 fs: stopped by the stability guard | %s | | | measured limit |\n", f,
                     integ, long_ps, e.what());
         if (std::string(f) == "total") ok = false;

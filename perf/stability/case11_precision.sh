@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Stability case 11 (issue 5): [precision] forces = "mixed" against "double".
+# Stability case 11: [precision] forces = "mixed" against "double".
 #   (a) energy drift of the long undamped bent tube (case 2's scene, 10^6 steps at 9 fs);
 #   (b) energy fluctuation against dt (where float noise takes over from the integrator);
 #   (c) which configs/ scenes mixed precision refuses, and the float floor behind it;
@@ -74,7 +74,7 @@ with open(md, "w") as out:
     out.write(f"Git: {git}; backend: {backend}. Command: `perf/stability/case11_precision.sh {quick} {backend}` "
               "(program: perf/stability/precision_case.cpp, measurement: tests/stability_cases.hpp).\n\n")
     out.write("`mixed` evaluates the force laws in float from relative kinematics formed in double; state and "
-              "sums stay double (README, *Precision*).\n\n")
+              "sums stay double (docs/scene_reference.md, *Precision*).\n\n")
     out.write(open(os.path.join(tmp, "energy.md")).read())
     out.write(open(os.path.join(tmp, "refusals.md")).read())
     out.write("### (d) The paper ring\n\nconfigs/ring.toml" + (" (quick: stages cut to 2000/25000/3000 steps)" if quick else "") +

@@ -1,4 +1,4 @@
-// Stability case 11 (issue 5): what [precision] forces = "mixed" does to long runs, on a
+// Stability case 11: what [precision] forces = "mixed" does to long runs, on a
 // chosen backend. Writes Markdown to stdout and, with --json FILE, the numbers as JSON;
 // perf/stability/case11_precision.sh collects them under perf/results/stability/.
 //   precision_case [--backend serial|openmp|cuda] [--quick] [--json FILE]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The stability suite (issue 5) in one command: runs every
+# The stability suite in one command: runs every
 # perf/stability/caseNN_*.sh in order -- the long versions of cases 1-5, 10
 # and 12, the test-suite versions of cases 6-9 (and case 11's script, from
 # the precision work, whenever perf/stability/case11_*.sh exists) -- and writes
@@ -100,7 +100,7 @@ files = sorted((f for f in glob.glob(f"{out}/stability/case*.json")), key=order)
 rows = [d for d in (json.load(open(f)) for f in files) if isinstance(d, dict) and "case" in d]
 json.dump(rows, open(f"{out}/stability/summary.json", "w"), indent=2)
 with open(f"{out}/stability/summary.md", "w") as f:
-    f.write("# Stability suite (issue 5)\n\n")
+    f.write("# Stability suite\n\n")
     f.write("Written by `perf/stability/run.sh`; one row per case script, each from its latest run "
             "(date, commit and machine per row).\n\n")
     f.write("| case | criterion | result | pass/fail | wall time | measured |\n|---|---|---|---|---|---|\n")

@@ -15,7 +15,7 @@ using constants::GPa_per_eV_A3;
 
 struct Reference {
   double value;
-  const char* source;  // "paper" (printed in the paper) or "DESIGN" (check value in DESIGN.md)
+  const char* source;  // "paper" (printed in the paper) or "estimate" (a hand estimate from the paper's equations)
 };
 
 class Table {
@@ -87,7 +87,7 @@ std::string params_report(const TubeParams& p) {
   head << "  moduli: " << p.moduli_source << "\n";
   if (paper)
     head << "  reference column: 'paper' = printed in the paper (Tables 1-3, Sec. 3); "
-            "'DESIGN' = check value in DESIGN.md\n";
+            "'estimate' = a hand estimate from the paper's equations, to two figures\n";
 
   t.title("Table 1 - distinct element");
   t.row("mass", "m", p.mass, "amu", ref(2880, "paper"),
@@ -141,18 +141,18 @@ std::string params_report(const TubeParams& p) {
   t.title("Derived");
   t.row("vdW cutoff 2R", "L_c", p.cutoff, "A");
   t.row("D at the cutoff", "D_c", p.cutoff / r - 2.0, "");
-  t.row("equilibrium D (dV/dD = 0)", "D0", p.D0, "", ref(0.352, "DESIGN"));
-  t.row("equilibrium centre distance", "L0", p.L0, "A", ref(23.9, "DESIGN"));
-  t.row("equilibrium wall gap L0 - 2r", "g0", p.L0 - 2 * r, "A", ref(3.6, "DESIGN"));
-  t.row("well depth V(D0), per element pair", "V0", p.V0, "eV", ref(-1.38, "DESIGN"));
-  t.row("energy at the cutoff", "V_c", p.V_cutoff * 1e3, "meV", ref(-1.2, "DESIGN"),
+  t.row("equilibrium D (dV/dD = 0)", "D0", p.D0, "", ref(0.352, "estimate"));
+  t.row("equilibrium centre distance", "L0", p.L0, "A", ref(23.9, "estimate"));
+  t.row("equilibrium wall gap L0 - 2r", "g0", p.L0 - 2 * r, "A", ref(3.6, "estimate"));
+  t.row("well depth V(D0), per element pair", "V0", p.V0, "eV", ref(-1.38, "estimate"));
+  t.row("energy at the cutoff", "V_c", p.V_cutoff * 1e3, "meV", ref(-1.2, "estimate"),
         "jump when a pair leaves the cutoff (untapered)");
   const double tu = constants::ps_per_sqrt_amu_A2_per_eV * constants::fs_per_ps;
   t.row("sqrt(m/(k_n A_b))  axial", "t_ax", std::sqrt(p.mass / (p.kn * p.area)) * tu, "fs");
   t.row("sqrt(m/(k_s A_b))  shear", "t_sh", std::sqrt(p.mass / (p.ks * p.area)) * tu, "fs");
   t.row("sqrt(I/(k_n I_b))  bending", "t_bend", std::sqrt(p.inertia / (p.kn * p.bend_inertia)) * tu, "fs");
   t.row("sqrt(I/(k_s J))    twist", "t_tw", std::sqrt(p.inertia / (p.ks * p.polar_inertia)) * tu, "fs");
-  t.row("critical time step (min of above)", "dt_c", p.dt_critical * constants::fs_per_ps, "fs", ref(18, "DESIGN"));
+  t.row("critical time step (min of above)", "dt_c", p.dt_critical * constants::fs_per_ps, "fs", ref(18, "estimate"));
 
   // Accuracy of Eq. (1) against Eq. (2) by numerical integration at the equilibrium.
   Eq2Options inf;

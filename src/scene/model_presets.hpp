@@ -1,7 +1,7 @@
 #pragma once
 // [model] preset: the defaults of the accuracy knobs, each still overridable
 // by its own key. "recommended" is what a scene file gets without a [model]
-// table: the point of the accuracy study's Pareto fronts (README "Accuracy and
+// table: the point of the accuracy study's Pareto fronts (docs/validation.md "Accuracy and
 // cost", perf/results/accuracy/) that is never worse than the paper's model
 // and is cheaper per ring. "paper" is the paper's model, the documented
 // baseline that configs/ring.toml and the reproduction tests state.
