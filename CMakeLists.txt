@@ -87,6 +87,7 @@ add_library(cntdem_core STATIC
   ${CMAKE_BINARY_DIR}/generated/git_hash.cpp
   src/run/kokkos_runtime.cpp
   src/run/runner.cpp
+  src/run/subprocess.cpp
   src/run/backend_serial.cpp
   src/run/backend_openmp.cpp
   src/run/device_info.cpp

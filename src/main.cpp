@@ -18,6 +18,7 @@
 #include "run/device_info.hpp"
 #include "run/kokkos_runtime.hpp"
 #include "run/runner.hpp"
+#include "run/subprocess.hpp"
 #include "scene/scene.hpp"
 
 #ifndef CNTDEM_TOOLS_DIR
@@ -39,7 +40,6 @@ const char* kUsage =
     "  fig3               write the data and picture of the paper's Fig. 3\n"
     "  generate SCENE     build a generator scene's system and report it (no run)\n"
     "  accuracy           the accuracy/cost study of the model options (issue 4)\n"
-    "  backends           list the backends compiled into this binary\n"
     "  backends           list the backends compiled into this binary, and their hardware\n"
     "  bandwidth          measure the memory copy bandwidth of a backend (GPU: device to device)\n"
     "\n"
@@ -48,14 +48,15 @@ const char* kUsage =
 const char* kRunUsage =
     "usage: cntdem run [SCENE.toml] [options]\n"
     "\n"
-    "Runs a scene file (see configs/ and the README for the format). Without a\n"
-    "scene it runs the built-in paper ring (configs/ring.toml).\n"
+    "Runs a scene file (see configs/ and the README for the format): a regular\n"
+    "file of at most 64 MiB. Without a scene it runs the built-in paper ring\n"
+    "(configs/ring.toml).\n"
     "\n"
     "options:\n"
     "  --backend B    serial | openmp | cuda (default: the best CPU backend)\n"
     "  --threads N    host threads for the openmp backend (default: all cores)\n"
-    "  --out DIR      output folder (default: out/<scene name>); a previous run's\n"
-    "                 files there are moved into DIR/previous.N first\n"
+    "  --out DIR      output folder (default: out/<scene name>; not empty); a previous\n"
+    "                 run's files there are moved into DIR/previous.N first\n"
     "  --overwrite    delete a previous run's files in DIR instead of keeping them\n"
     "  --restart CKPT continue from a checkpoint (DIR/checkpoint.h5 of a run); without\n"
     "                 SCENE the scene stored in the checkpoint is used, with SCENE it\n"
@@ -63,11 +64,15 @@ const char* kRunUsage =
     "  --checkpoint-every N  steps between checkpoints (default: [output]\n"
     "                 checkpoint_every, or about 10 over the run)\n"
     "  --quiet        no progress lines\n"
-    "  --no-plots     skip the PNG pictures (tools/plot_run.py)\n"
+    "  --no-plots     skip the PNG pictures (tools/plot_run.py, run by /usr/bin/python3\n"
+    "                 or python3 from PATH; if it fails, a warning, and the run still\n"
+    "                 succeeds)\n"
     "  --set K=V      override a scene value before validation (repeatable), e.g.\n"
     "                 --set generator.elements=1000000  --set stage[0].steps=200\n"
     "                 --set output.h5md=false  --set 'vdw.skin=\"5 A\"' (a value that\n"
-    "                 is not TOML, like 5 A, is taken as a string)\n"
+    "                 is not TOML, like 5 A, is taken as a string). V is one value:\n"
+    "                 no newlines or other control characters. DIR/scene.toml holds\n"
+    "                 the scene with the overrides, so it reruns the same scene\n"
     "\n"
     "outputs in DIR: trajectory.h5 (H5MD 1.1), trajectory.xdmf (ParaView),\n"
     "trajectory.dump (LAMMPS dump for OVITO), thermo.log, run.json (run record),\n"
@@ -88,7 +93,9 @@ const char* kFig3Usage =
     "usage: cntdem fig3 [--out DIR]\n"
     "\n"
     "Writes DIR/fig3.csv (V(D) by Eq. 2, numerical integration, and Eq. 1 for three\n"
-    "tube radii) and DIR/fig3.png. Default DIR: out/fig3\n";
+    "tube radii) and DIR/fig3.png (tools/plot_fig3.py, run by /usr/bin/python3 or\n"
+    "python3 from PATH; if it fails, a warning, and the command still succeeds).\n"
+    "Default DIR: out/fig3; --out needs a non-empty folder name.\n";
 
 const char* kGenerateUsage =
     "usage: cntdem generate SCENE.toml [--set K=V]...\n"
@@ -104,7 +111,9 @@ const char* kAccuracyUsage =
     "observables and writes DIR/accuracy.{md,csv,json}, pareto.png and fig3.png.\n"
     "Full mode takes ~15-25 min on 2 cores; --quick (~1-2 min) is the CI smoke test.\n"
     "Default DIR: out/accuracy (out/accuracy-quick). The driver is\n"
-    "perf/accuracy/accuracy.py (Python 3, numpy, matplotlib); it runs this binary.\n";
+    "perf/accuracy/accuracy.py (Python 3, numpy, matplotlib; /usr/bin/python3 or\n"
+    "python3 from PATH); it runs this binary. The options are passed to it as\n"
+    "given, and its exit status is this command's.\n";
 const char* kBandwidthUsage =
     "usage: cntdem bandwidth [--backend B] [--mib N] [--reps R] [--threads N] [--out FILE]\n"
     "\n"
@@ -113,9 +122,11 @@ const char* kBandwidthUsage =
     "copies, and reports bytes read + written per second (median and best).\n"
     "The ceiling that per-kernel bandwidths are compared with.\n"
     "  --backend B   serial | openmp | cuda (default: the best CPU backend)\n"
-    "  --mib N       size of each View in MiB (default 1024 on cuda, 256 on CPUs)\n"
+    "  --mib N       size of each View in MiB (default 1024 on cuda, 256 on CPUs); the\n"
+    "                two Views must fit in the backend's free memory (host: MemAvailable;\n"
+    "                cuda: the GPU's free memory), else it is refused before allocating\n"
     "  --reps R      timed repetitions (default 20)\n"
-    "  --out FILE    also write the JSON record to FILE\n";
+    "  --out FILE    also write the JSON record to FILE (not empty)\n";
 
 [[noreturn]] void usage_error(const std::string& msg, const char* usage) {
   std::cerr << "cntdem: " << msg << "\n\n" << usage;
@@ -150,8 +161,13 @@ int cmd_run(const std::vector<std::string>& args) {
       const long t = std::strtol(v.c_str(), &end, 10);
       if (*end || t < 1 || t > 4096) usage_error("--threads must be an integer in [1, 4096], got '" + v + "'", kRunUsage);
       threads = static_cast<int>(t);
-    } else if (a == "--out") out = value();
-    else if (a == "--restart") opts.restart = value();
+    } else if (a == "--out") {
+      out = value();
+      if (out.empty()) usage_error("--out needs a folder name, got an empty one", kRunUsage);
+    } else if (a == "--restart") {
+      opts.restart = value();
+      if (opts.restart.empty()) usage_error("--restart needs a checkpoint file, got an empty name", kRunUsage);
+    }
     else if (a == "--overwrite") opts.overwrite = true;
     else if (a == "--checkpoint-every") {
       const std::string v = value();
@@ -162,7 +178,8 @@ int cmd_run(const std::vector<std::string>& args) {
     } else if (a == "--quiet") opts.quiet = true;
     else if (a == "--no-plots") opts.plots = false;
     else if (a == "--set") overrides.push_back(value());
-    else if (!a.empty() && a[0] == '-') usage_error("unknown option " + a, kRunUsage);
+    else if (a.empty()) usage_error("the scene file name is empty", kRunUsage);
+    else if (a[0] == '-') usage_error("unknown option " + a, kRunUsage);
     else if (scene_path.empty()) scene_path = a;
     else usage_error("more than one scene given", kRunUsage);
   }
@@ -209,7 +226,8 @@ int cmd_generate(const std::vector<std::string>& args) {
     if (args[i] == "--set") {
       if (i + 1 >= args.size()) usage_error("--set needs a value", kGenerateUsage);
       overrides.push_back(args[++i]);
-    } else if (!args[i].empty() && args[i][0] == '-') usage_error("unknown option " + args[i], kGenerateUsage);
+    } else if (args[i].empty()) usage_error("the scene file name is empty", kGenerateUsage);
+    else if (args[i][0] == '-') usage_error("unknown option " + args[i], kGenerateUsage);
     else if (scene_path.empty()) scene_path = args[i];
     else usage_error("more than one scene given", kGenerateUsage);
   }
@@ -291,16 +309,26 @@ int cmd_fig3(const std::vector<std::string>& args) {
   }
   std::string dir = "out/fig3";
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) dir = args[++i];
-    else usage_error("unknown option " + args[i], kFig3Usage);
+    if (args[i] == "--out") {
+      if (i + 1 >= args.size()) usage_error("--out needs a value", kFig3Usage);
+      dir = args[++i];
+      if (dir.empty()) usage_error("--out needs a folder name, got an empty one", kFig3Usage);
+    } else {
+      usage_error("unknown option " + args[i], kFig3Usage);
+    }
   }
   try {
     std::filesystem::create_directories(dir);
     write_fig3_csv(dir + "/fig3.csv");
     std::cout << "wrote " << dir << "/fig3.csv\n";
-    const std::string cmd = std::string("/usr/bin/python3 '") + CNTDEM_TOOLS_DIR + "/plot_fig3.py' '" + dir + "/fig3.csv' '" +
-                            dir + "/fig3.png'";
-    if (std::system(cmd.c_str()) != 0) std::cerr << "warning: plotting failed (" << cmd << ")\n";
+    // the picture is optional: a missing interpreter or a failed script is a warning
+    const std::string script = std::string(CNTDEM_TOOLS_DIR) + "/plot_fig3.py";
+    const std::string py = find_python();
+    std::string why;
+    if (py.empty())
+      std::cerr << "warning: no python3 found (/usr/bin/python3 or in PATH); " << dir << "/fig3.png not written\n";
+    else if (run_program({py, script, path_argument(dir + "/fig3.csv"), path_argument(dir + "/fig3.png")}, false, &why) != 0)
+      std::cerr << "warning: plotting failed (" << script << ": " << why << "); " << dir << "/fig3.csv is complete\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "cntdem fig3: " << e.what() << "\n";
@@ -308,24 +336,30 @@ int cmd_fig3(const std::vector<std::string>& args) {
   }
 }
 
-// The study is a Python driver that writes scenes and runs this very binary.
+// The study is a Python driver that writes scenes and runs this very binary;
+// its exit status is this command's.
 int cmd_accuracy(const std::vector<std::string>& args) {
   if (wants_help(args)) {
     std::cout << kAccuracyUsage;
     return 0;
   }
-  auto quote = [](const std::string& a) {
-    std::string q = "'";
-    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
+  const std::string py = find_python();
+  if (py.empty()) {
+    std::cerr << "cntdem accuracy: no python3 found (/usr/bin/python3 or in PATH); the study needs Python 3\n";
+    return 1;
+  }
+  std::vector<std::string> argv{py, std::string(CNTDEM_SOURCE_DIR) + "/perf/accuracy/accuracy.py"};
   std::error_code ec;
   const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-  std::string cmd = "/usr/bin/python3 " + quote(std::string(CNTDEM_SOURCE_DIR) + "/perf/accuracy/accuracy.py");
-  if (!ec) cmd += " --cntdem " + quote(self);
-  for (const auto& a : args) cmd += " " + quote(a);
-  const int rc = std::system(cmd.c_str());
-  return rc == 0 ? 0 : 1;
+  if (!ec) {
+    argv.push_back("--cntdem");
+    argv.push_back(self);
+  }
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::string why;
+  const int rc = run_program(argv, false, &why);
+  if (rc != 0) std::cerr << "warning: the accuracy study did not complete (" << argv[1] << ": " << why << ")\n";
+  return rc < 0 ? 1 : rc;
 }
 
 int cmd_bandwidth(const std::vector<std::string>& args) {
@@ -355,8 +389,10 @@ int cmd_bandwidth(const std::vector<std::string>& args) {
     else if (a == "--mib") mib = number(1, 65536);
     else if (a == "--reps") reps = static_cast<int>(number(1, 10000));
     else if (a == "--threads") threads = static_cast<int>(number(1, 4096));
-    else if (a == "--out") out = value();
-    else usage_error("unknown option " + a, kBandwidthUsage);
+    else if (a == "--out") {
+      out = value();
+      if (out.empty()) usage_error("--out needs a file name, got an empty one", kBandwidthUsage);
+    } else usage_error("unknown option " + a, kBandwidthUsage);
   }
   try {
     const std::string b = resolve_backend(backend);

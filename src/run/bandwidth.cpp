@@ -3,6 +3,8 @@
 #include <Kokkos_Core.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
@@ -88,6 +90,20 @@ nlohmann::json measure_copy_bandwidth(const std::string& backend_requested, doub
   const std::string backend = resolve_backend(backend_requested);
   if (!(mib > 0) || reps < 1) throw std::invalid_argument("bandwidth: size and repetitions must be positive");
   const std::size_t n = static_cast<std::size_t>(mib * 1024.0 * 1024.0 / sizeof(double));
+  // Both Views must fit before either is allocated: a host allocation larger
+  // than the memory left is granted (overcommit) and the process is killed
+  // when the copy touches it; a GPU one fails deep inside Kokkos.
+  std::string where;
+  const double free_b = free_memory_bytes(backend, &where);
+  const double need_b = 2.0 * mib * 1024.0 * 1024.0;
+  if (free_b >= 0 && need_b > free_b) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "--mib %.0f: two Views of %.0f MiB each need %.0f MiB, but only %.0f MiB of %s are free; "
+                  "choose --mib %.0f or less",
+                  mib, mib, need_b / 1048576.0, free_b / 1048576.0, where.c_str(), std::floor(free_b / 1048576.0 / 2.0));
+    throw std::invalid_argument(buf);
+  }
 #if defined(KOKKOS_ENABLE_CUDA)
   if (backend == "cuda") return bandwidth_detail::copy_bandwidth<Kokkos::Cuda>(backend, n, reps);
 #endif

@@ -1,6 +1,10 @@
 #include "run/device_info.hpp"
 
+#include <sys/sysinfo.h>
+
 #include <Kokkos_Core.hpp>
+#include <fstream>
+#include <sstream>
 
 #include "run/run_environment.hpp"
 
@@ -76,6 +80,33 @@ nlohmann::json cuda_device_record() {
 #else
   return nlohmann::json::object();
 #endif
+}
+
+double free_memory_bytes(const std::string& backend, std::string* where) {
+#if defined(KOKKOS_ENABLE_CUDA)
+  if (backend == "cuda") {
+    const int dev = Kokkos::Cuda().cuda_device();
+    if (where) *where = "GPU memory of " + properties_json(dev).value("name", std::string("the GPU"));
+    std::size_t free_b = 0, total_b = 0;
+    if (cudaMemGetInfo(&free_b, &total_b) != cudaSuccess) return -1;
+    return static_cast<double>(free_b);
+  }
+#endif
+  (void)backend;
+  if (where) *where = "host memory";
+  // MemAvailable counts the page cache that can be given back; sysinfo's
+  // freeram does not, and is the fallback for kernels without the line
+  std::ifstream f("/proc/meminfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    std::istringstream in(line);
+    std::string key;
+    double kib = 0;
+    if (in >> key >> kib && key == "MemAvailable:") return kib * 1024.0;
+  }
+  struct sysinfo si {};
+  if (::sysinfo(&si) != 0) return -1;
+  return (static_cast<double>(si.freeram) + static_cast<double>(si.bufferram)) * si.mem_unit;
 }
 
 std::string describe_backend(const std::string& backend) {

@@ -14,6 +14,13 @@ int cuda_device_count(std::string* why = nullptr);
 // compute capability, memory, multiprocessors, runtime and driver versions.
 nlohmann::json cuda_device_record();
 
+// The memory a backend can still allocate, in bytes: for cuda the free memory
+// of the device Kokkos::Cuda runs on (Kokkos must be initialised), for the CPU
+// backends MemAvailable of /proc/meminfo (else free + buffer RAM by sysinfo).
+// Returns a negative value when it cannot be found; `where` (optional) names
+// the memory ("GPU memory of NAME", "host memory").
+double free_memory_bytes(const std::string& backend, std::string* where = nullptr);
+
 // One line per compiled-in backend with the hardware it would use.
 std::string describe_backend(const std::string& backend);
 

@@ -1,11 +1,11 @@
 // Backend selection and the optional picture step after a run.
 #include <Kokkos_Core.hpp>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
 #include "run/backends.hpp"
+#include "run/subprocess.hpp"
 
 #ifndef CNTDEM_TOOLS_DIR
 #define CNTDEM_TOOLS_DIR "tools"
@@ -44,16 +44,22 @@ std::string resolve_backend(const std::string& requested) {
 }
 
 namespace {
+// The pictures are a convenience: a missing script or interpreter, or a script
+// that fails, is a warning; the simulation outputs are complete either way.
 void make_pictures(const std::string& dir, bool quiet) {
   const std::string script = std::string(CNTDEM_TOOLS_DIR) + "/plot_run.py";
-  const std::string py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   if (!std::filesystem::exists(script)) {
     std::cerr << "warning: " << script << " not found; no pictures written\n";
     return;
   }
-  const std::string cmd = py + " '" + script + "' '" + dir + "'" + (quiet ? " > /dev/null" : "");
-  if (std::system(cmd.c_str()) != 0)
-    std::cerr << "warning: picture step failed (" << cmd << "); the simulation outputs are complete\n";
+  const std::string py = find_python();
+  if (py.empty()) {
+    std::cerr << "warning: no python3 found (/usr/bin/python3 or in PATH); no pictures written\n";
+    return;
+  }
+  std::string why;
+  if (run_program({py, script, path_argument(dir)}, quiet, &why) != 0)
+    std::cerr << "warning: picture step failed (" << script << ": " << why << "); the simulation outputs are complete\n";
 }
 }  // namespace
 

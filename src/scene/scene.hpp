@@ -3,6 +3,7 @@
 // as read (and fully validated) from a TOML scene file. All values are in
 // internal units (A, ps, eV, amu).
 #include <array>
+#include <cstdint>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -152,8 +153,17 @@ struct Scene {
 // Reads and validates a scene. `source` names the file in error messages.
 // `overrides` ("section.key=value", e.g. "generator.elements=100000" or
 // "stage[0].steps=500") replace or add values in the TOML before validation;
-// a value that is not TOML (5 A) is taken as a string.
+// a value that is not TOML (5 A) is taken as a string. An override is one
+// line holding one value: control characters (a newline) are refused.
 Scene parse_scene(const std::string& text, const std::string& source, const std::vector<std::string>& overrides = {});
+
+// The largest scene file read (far beyond any real scene; generator scenes are
+// a few lines).
+constexpr std::uintmax_t kMaxSceneFileBytes = std::uintmax_t{64} << 20;
+
+// Reads a scene file: it must be a regular file (not a folder, device or FIFO)
+// of at most kMaxSceneFileBytes; otherwise, or when it cannot be opened, a
+// SceneError says why (missing, a folder, not readable, too large).
 Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides = {});
 // The paper's ring (configs/ring.toml, compiled in).
 Scene builtin_ring_scene(const std::vector<std::string>& overrides = {});

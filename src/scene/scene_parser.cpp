@@ -1,9 +1,16 @@
 // Scene file reader. Every key is checked: unknown keys, wrong types, missing
 // units and out-of-range values are refused with the file, the key and the
 // allowed range or values.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -11,6 +18,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "params/constants.hpp"
 #include "params/tube_params.hpp"
 #include "scene/model_presets.hpp"
 #include "scene/quantity.hpp"
@@ -513,7 +521,39 @@ std::string trim(const std::string& v) {
 // Applies one "a.b[2].c=value" override to the parsed document. Missing
 // tables on the way are created; the value is TOML (42, true, "5 A",
 // ["x","y"]) or, when it does not parse as TOML, a plain string.
+// The name of a control character for messages ("newline", "U+0007").
+std::string control_name(unsigned char c) {
+  if (c == '\n') return "a newline";
+  if (c == '\r') return "a carriage return";
+  if (c == '\t') return "a tab";
+  char b[16];
+  std::snprintf(b, sizeof b, "U+%04X", static_cast<unsigned>(c));
+  return std::string("the control character ") + b;
+}
+
+// Control characters replaced by '?', for text that goes into a one-line comment.
+std::string one_line(std::string v) {
+  for (char& c : v)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return v;
+}
+
+// An override is one line: a newline would let the value text carry further
+// keys (`scene.name="a"` + newline + `stage[0].steps=5`), which the parse of the
+// value would drop or take in silently, and would break the comment line that
+// records the overrides in the scene as run.
+void check_override_text(const std::string& spec, const std::string& source) {
+  for (std::size_t k = 0; k < spec.size(); ++k) {
+    const auto c = static_cast<unsigned char>(spec[k]);
+    if (c < 0x20 || c == 0x7f)
+      throw SceneError(source, "--set " + one_line(spec),
+                       "contains " + control_name(c) + " at character " + std::to_string(k + 1) +
+                           "; an override is one line, key=value with a single value (give several --set for several keys)");
+  }
+}
+
 void apply_override(toml::table& doc, const std::string& spec, const std::string& source) {
+  check_override_text(spec, source);
   const std::string where = "--set " + spec;
   const auto eq = spec.find('=');
   if (eq == std::string::npos) throw SceneError(source, where, "expected section.key=value, e.g. generator.elements=100000");
@@ -534,6 +574,9 @@ void apply_override(toml::table& doc, const std::string& spec, const std::string
     holder = toml::table{};
     holder.insert("v", text);
   }
+  // the value text must be one value, not a document that adds keys of its own
+  if (holder.size() != 1 || !holder.get("v"))
+    throw SceneError(source, where, "the value must be a single TOML value (42, true, \"5 A\", [1, 2]), not several keys");
   toml::table* t = &doc;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     std::string key = parts[k];
@@ -582,6 +625,84 @@ void check_scene_name(const std::string& file, const std::string& name) {
                      "not starting with '.'");
 }
 
+// The vdW model of a tube type must have its well inside the cutoff, and a
+// tapered cutoff must start outside the well. Both depend on the outer wall's
+// radius r: the cutoff is 2R = 5r while the equilibrium centre distance is
+// L0 = 2r + g0 with a wall gap g0 ~ 3.58 A, so a thin tube has its well beyond
+// the cutoff (r < g0/3), or the default taper (20% of the cutoff = r) reaching
+// into it (r < g0/2). Checked here, before any run, so that the message names
+// the tube's key; a given taper width that is too large names vdw.taper_width.
+void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& base,
+                     const std::string& key) {
+  const double gap = p.L0 - 2.0 * p.tube_radius;  // equilibrium wall gap, ~3.58 A for every tube
+  const double ratio = p.cutoff / p.tube_radius;  // 2R / r (5 for wall sets)
+  std::string outer = "the tube";
+  if (!p.walls.empty())
+    outer = "the outer wall (" + std::to_string(p.walls.back().n) + "," + std::to_string(p.walls.back().m) + ")";
+  const std::string geometry = outer + " has radius r = " + fmt(p.tube_radius) + " A, so the vdW cutoff is 2R = " +
+                               fmt(p.cutoff) + " A and the equilibrium centre distance L0 = " + fmt(p.L0) + " A";
+  if (!(p.L0 < p.cutoff))
+    throw SceneError(sc.source, key,
+                     geometry + ": the vdW well lies beyond the cutoff, so these tubes could only repel; with the "
+                     "\"vdw\" effect the outer wall needs r > " + fmt(gap / (ratio - 2.0)) +
+                         " A (e.g. (2,2), (4,0) or wider), or leave \"vdw\" out of scene.effects");
+  if (sc.vdw.cutoff != "tapered") return;
+  const double room = p.cutoff - p.L0;  // the taper has to fit between the well and the cutoff
+  const double width = sc.vdw.taper_width > 0 ? sc.vdw.taper_width : 0.2 * p.cutoff;
+  if (width < room) return;
+  if (sc.vdw.taper_width > 0 && room > 0.1)
+    throw SceneError(sc.source, "vdw.taper_width",
+                     "must be below cutoff - L0 = " + fmt(room) + " A for " + base + " (the taper has to start outside the "
+                     "vdW well; " + geometry + "), got " + fmt(width) + " A");
+  const bool given = sc.vdw.taper_width > 0;
+  const double r_min = given ? (gap + width) / (ratio - 2.0) : gap / (0.8 * ratio - 2.0);
+  throw SceneError(sc.source, key,
+                   geometry + ": the tapered vdW cutoff (vdw.cutoff = \"tapered\", the \"recommended\" model's default) "
+                   "needs its taper, " + fmt(width) + " A" + (given ? "" : " by default (20% of the cutoff)") +
+                       ", to fit between L0 and the cutoff, which are only " + fmt(room) + " A apart; use an outer wall with r > " +
+                       fmt(r_min) + " A" + (given ? "" : " (e.g. (3,3), (5,0) or wider)") + ", " +
+                       (room > 0.1 ? "vdw.taper_width below " + fmt(room) + " A, " : "") + "or vdw.cutoff = \"hard\"");
+}
+
+// The critical step (TubeParams::dt_critical) takes the stiffest of the bond's
+// axial, shear, bending and twist modes. An element much longer than its
+// radius (many cells per element) adds a faster one: a shear of the bond turns
+// both elements with the lever arm T, a mode of time scale
+// t_sr = sqrt(I / (k_s A T^2)), which is below the critical step once T is a
+// few R (e.g. (5,5) with more than 8 cells at the default safety). Such runs
+// used to blow up within steps, blamed on the time step; they are refused here
+// with the cause. Like the critical step, it can be overridden by
+// time.allow_above_critical. Normal tubes (the paper's: t_sr ~ 13 t_c) are far
+// from it.
+void check_element_coarseness(const Scene& sc, const TubeParams& p, const TubeSpec& t, const std::string& base) {
+  if (!sc.has("bonds") || sc.time.allow_above_critical) return;
+  const double t_sr = std::sqrt(p.inertia / (p.ks * p.area * p.spacing * p.spacing)) * constants::ps_per_sqrt_amu_A2_per_eV;
+  // the step the run takes (src/run/simulation.hpp choose_time_step)
+  double dtc = p.dt_critical;
+  if (sc.has("local_damping")) {
+    double alpha = sc.damping.local_alpha;
+    for (const auto& st : sc.stages) alpha = std::max(alpha, st.local_alpha);
+    dtc /= std::sqrt(1.0 + alpha);
+  }
+  const bool given = sc.time.dt > 0;
+  const double dt = given ? sc.time.dt : sc.time.safety * dtc;
+  if (dt <= t_sr) return;
+  const std::string mode = "the element spacing T = " + fmt(p.spacing) + " A is " + fmt(p.spacing / p.radius) +
+                           " x the element radius R = " + fmt(p.radius) + " A, so a shear of the bond turns the elements "
+                           "faster (sqrt(I/(k_s A T^2)) = " + fmt(t_sr * 1e3) + " fs) than the time step dt = " +
+                           fmt(dt * 1e3) + " fs can follow";
+  if (given)
+    throw SceneError(sc.source, "time.dt",
+                     "for " + base + ", " + mode + "; use dt <= " + fmt(t_sr * 1e3) +
+                         " fs (this limit does not depend on the cells per element), or set allow_above_critical = true");
+  const int max_cells = static_cast<int>(std::floor(t.cells_per_element * t_sr / dt));
+  throw SceneError(sc.source, base + ".cells_per_element",
+                   std::to_string(t.cells_per_element) + " cells per element: " + mode + " (" + fmt(sc.time.safety) +
+                       " x the critical step); use at most " + std::to_string(std::max(1, max_cells)) +
+                       " cells per element, time.safety <= " + fmt(std::floor(1000.0 * sc.time.safety * t_sr / dt) / 1000.0) +
+                       ", or time.allow_above_critical = true");
+}
+
 // Every tube must come out physical: a known preset or a consistent wall set,
 // and positive, finite masses, radii and stiffnesses.
 std::vector<double> check_tube_parameters(const Scene& sc) {
@@ -591,12 +712,13 @@ std::vector<double> check_tube_parameters(const Scene& sc) {
   const std::size_t ntypes = generated ? 1 : sc.tubes.size();
   for (std::size_t k = 0; k < ntypes; ++k) {
     const TubeSpec& t = generated ? sc.generator.tube : sc.tubes[k];
-    const std::string key = (generated ? std::string("generator") : "tube[" + std::to_string(k) + "]") + "." +
-                            (t.preset.empty() ? "walls" : "preset");
+    const std::string base = generated ? std::string("generator") : "tube[" + std::to_string(k) + "]";
+    const std::string key = base + "." + (t.preset.empty() ? "walls" : "preset");
     TubeParams p;
     try {
+      // the parameters the run builds (src/build/system_builder.cpp), cells included
       p = t.preset.empty() ? tube_from_walls(t.walls, t.cells_per_element, ModuliSource::ShellTheory)
-                           : tube_preset(t.preset);
+                           : tube_preset(t.preset, t.cells_per_element);
     } catch (const std::invalid_argument& e) {
       throw SceneError(sc.source, key, e.what());
     }
@@ -613,6 +735,8 @@ std::vector<double> check_tube_parameters(const Scene& sc) {
       if (!(v > 0 && std::isfinite(v)))
         throw SceneError(sc.source, key, std::string("gives a tube whose ") + what + " is " + fmt(v) +
                                              "; it must be positive and finite");
+    if (sc.has("vdw")) check_vdw_reach(sc, p, base, key);
+    check_element_coarseness(sc, p, t, base);
     spacing.push_back(p.spacing);
     total += t.elements;
   }
@@ -723,11 +847,19 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     for (const auto& o : overrides) apply_override(doc, o, source);
     // the scene as run: the document with the overrides (comments are lost)
     std::ostringstream o;
-    o << "# " << source << " with";
+    o << "# " << one_line(source) << " with";
     for (const auto& ov : overrides) o << " --set " << ov;
     o << "\n" << doc << "\n";
     sc.text = o.str();
     sc.overrides = overrides;
+    // the scene as run is written to DIR/scene.toml to rerun it: it must read
+    // back (a value that is not valid UTF-8, taken as a string, would not)
+    try {
+      (void)toml::parse(sc.text, source);
+    } catch (const toml::parse_error& e) {
+      throw SceneError(source, "--set", "the scene with the overrides does not read back as TOML (" +
+                                            std::string(e.description()) + "); give values as valid UTF-8 text");
+    }
   }
   Reader root(doc, source, "");
 
@@ -827,14 +959,68 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   return sc;
 }
 
+namespace {
+std::string os_reason(int err) { return std::strerror(err); }
+}  // namespace
+
+// A scene file is read only when it is a regular file of bounded size: a
+// folder, a device (/dev/zero) or a FIFO would otherwise block or be read
+// without end. The checks are made with stat first (for a message naming the
+// cause), then again on the opened descriptor, which is what is read.
 Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw SceneError(path, "file", "is a folder, not a scene file");
-  std::ifstream in(path);
-  if (!in) throw SceneError(path, "file", "cannot open the scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), path, overrides);
+  const std::string limit = std::to_string(kMaxSceneFileBytes >> 20) + " MiB";
+  auto check_kind = [&](const struct stat& st) {
+    if (S_ISDIR(st.st_mode)) throw SceneError(path, "file", "is a folder, not a scene file");
+    if (!S_ISREG(st.st_mode))
+      throw SceneError(path, "file",
+                       std::string("is not a regular file (it is a ") +
+                           (S_ISFIFO(st.st_mode) ? "FIFO" : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "device"
+                            : S_ISSOCK(st.st_mode) ? "socket" : "special file") +
+                           "); a scene file must be a regular file");
+    if (static_cast<std::uintmax_t>(st.st_size) > kMaxSceneFileBytes)
+      throw SceneError(path, "file", "is " + std::to_string(static_cast<std::uintmax_t>(st.st_size)) +
+                                         " bytes; a scene file may be at most " + limit);
+  };
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    const std::string why = err == ENOENT    ? "does not exist"
+                            : err == ENOTDIR ? "cannot be reached: a part of the path is not a folder"
+                            : err == EACCES  ? "cannot be reached: no permission to search a folder of the path"
+                                             : "cannot be examined";
+    throw SceneError(path, "file", "cannot open the scene file: it " + why + " (" + os_reason(err) + ")");
+  }
+  check_kind(st);
+  // O_NONBLOCK: should the path have become a FIFO since the stat, opening it
+  // does not wait for a writer; the fstat below then refuses it
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    throw SceneError(path, "file",
+                     std::string("cannot open the scene file: ") +
+                         (err == EACCES ? "it is not readable (permission denied)" : "open failed") + " (" + os_reason(err) + ")");
+  }
+  std::string text;
+  try {
+    if (::fstat(fd, &st) != 0) throw SceneError(path, "file", "cannot examine the opened file (" + os_reason(errno) + ")");
+    check_kind(st);
+    // read at most one byte over the limit: a file that grew is still refused
+    char buf[65536];
+    while (text.size() <= kMaxSceneFileBytes) {
+      const ssize_t got = ::read(fd, buf, sizeof buf);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw SceneError(path, "file", "cannot read the scene file (" + os_reason(errno) + ")");
+      if (got == 0) break;
+      text.append(buf, static_cast<std::size_t>(got));
+    }
+    if (text.size() > kMaxSceneFileBytes)
+      throw SceneError(path, "file", "grew beyond " + limit + " while being read; a scene file may be at most " + limit);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  return parse_scene(text, path, overrides);
 }
 
 }  // namespace cntdem
