@@ -1,7 +1,9 @@
 // cntdem command line: run scenes, print tube parameters, make Fig. 3.
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -408,7 +410,7 @@ int cmd_bandwidth(const std::vector<std::string>& args) {
                     m["GB_per_s_median"].get<double>(), m["GB_per_s_best"].get<double>(), 1e3 * m["median_s"].get<double>());
       if (!out.empty()) {
         std::ofstream f(out);
-        if (!f) throw std::runtime_error("cannot write " + out);
+        if (!f) throw std::runtime_error("--out " + out + ": cannot write it (" + std::strerror(errno) + ")");
         f << rec.dump(2) << "\n";
       }
     } catch (const std::exception& e) {

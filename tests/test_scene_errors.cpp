@@ -1,13 +1,20 @@
 // Bad scene input is refused with a message naming the file, the key and what
 // is allowed; nothing crashes.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 
 #include "build/host_system.hpp"
 #include "run/runner_impl.hpp"
+#include "run/subprocess.hpp"
 #include "scene/scene.hpp"
+#include "scratch_path.hpp"
 
 using namespace cntdem;
 
@@ -326,3 +333,233 @@ TEST(SceneErrors, SceneFileIsAFolder) {
   }
 }
 
+
+// ---- hostile and unlucky input (issue 12) ------------------------------------
+
+namespace {
+
+// The message of the SceneError that load_scene_file(path) throws ("" if none).
+std::string load_error(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_scene_file(path, overrides);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The message of the SceneError that parse_scene(kGood, ..., {set}) throws ("" if none).
+std::string set_error(const std::string& set) {
+  try {
+    parse_scene(kGood, "o.toml", {set});
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct ScratchDir {
+  std::string path = cntdem::testing_support::scratch_path("scene_input");
+  ScratchDir() { std::filesystem::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::permissions(path + "/unreadable.toml", std::filesystem::perms::owner_all, ec);
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+TEST(SceneInput, FolderIsRefusedWithTheCause) {
+  ScratchDir d;
+  const std::string msg = load_error(d.path);
+  EXPECT_NE(msg.find(d.path + ": 'file': is a folder"), std::string::npos) << msg;
+}
+
+// A FIFO with no writer would block an open() for reading for ever, and a
+// writer could feed it without end: it must be refused at once.
+TEST(SceneInput, FifoIsRefusedAtOnce) {
+  ScratchDir d;
+  const std::string fifo = d.path + "/scene.toml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto result = std::async(std::launch::async, [&] { return load_error(fifo); });
+  if (result.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+    // unblock the reader (a writer that closes at once gives it end of file)
+    const int fd = ::open(fifo.c_str(), O_WRONLY);
+    if (fd >= 0) ::close(fd);
+    ADD_FAILURE() << "load_scene_file blocked on a FIFO";
+  }
+  const std::string msg = result.get();
+  EXPECT_NE(msg.find("not a regular file (it is a FIFO)"), std::string::npos) << msg;
+}
+
+TEST(SceneInput, DeviceIsRefused) {
+  const std::string msg = load_error("/dev/zero");
+  EXPECT_NE(msg.find("/dev/zero: 'file': is not a regular file (it is a device)"), std::string::npos) << msg;
+}
+
+TEST(SceneInput, FileOverTheLimitIsRefusedUnread) {
+  ScratchDir d;
+  const std::string big = d.path + "/big.toml";
+  std::ofstream(big).close();
+  std::filesystem::resize_file(big, kMaxSceneFileBytes + 1);  // sparse: takes no disk space
+  const std::string msg = load_error(big);
+  EXPECT_NE(msg.find(std::to_string(kMaxSceneFileBytes + 1) + " bytes"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("at most 64 MiB"), std::string::npos) << msg;
+}
+
+TEST(SceneInput, MissingFileSaysSo) {
+  std::string msg = load_error("/nonexistent/scene.toml");
+  EXPECT_NE(msg.find("/nonexistent/scene.toml: 'file': cannot open the scene file: it does not exist"), std::string::npos)
+      << msg;
+  msg = load_error("/etc/passwd/scene.toml");  // a file where a folder should be
+  EXPECT_NE(msg.find("a part of the path is not a folder"), std::string::npos) << msg;
+}
+
+TEST(SceneInput, UnreadableFileSaysSo) {
+  if (::geteuid() == 0) GTEST_SKIP() << "running as root: permission checks pass";
+  ScratchDir d;
+  const std::string f = d.path + "/unreadable.toml";
+  std::ofstream(f) << kGood;
+  std::filesystem::permissions(f, std::filesystem::perms::none);
+  const std::string msg = load_error(f);
+  EXPECT_NE(msg.find("it is not readable (permission denied)"), std::string::npos) << msg;
+}
+
+TEST(SceneInput, RegularFileStillLoads) {
+  ScratchDir d;
+  const std::string f = d.path + "/ok.toml";
+  std::ofstream(f) << kGood;
+  EXPECT_EQ(load_scene_file(f, {"tube[0].elements=12"}).tubes[0].elements, 12);
+}
+
+// A newline in --set used to start a new TOML line: what followed was taken in
+// as another key or silently dropped.
+TEST(SceneInput, SetWithANewlineIsRefused) {
+  std::string msg = set_error("scene.name=\"a\"\nstage[0].steps=5");
+  EXPECT_NE(msg.find("contains a newline at character 15"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("one line"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << "the message itself must stay one line: " << msg;
+  EXPECT_NE(set_error("scene.name=a\r").find("carriage return"), std::string::npos);
+  EXPECT_NE(set_error(std::string("scene.name=a") + '\0' + "b").find("U+0000"), std::string::npos);
+  EXPECT_NE(set_error("stage[0].steps=\t5").find("a tab"), std::string::npos);
+}
+
+TEST(SceneInput, SetWhoseValueIsADocumentIsRefused) {
+  for (const char* doc : {"stage[0].steps=5\nscene.name = \"x\"", "stage[0].steps=5\r\n[output]\nh5md = false",
+                          "scene.name=\"a\"\n\n[[stage]]\nsteps = 3"}) {
+    const std::string msg = set_error(doc);
+    EXPECT_NE(msg.find("'--set "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("one line"), std::string::npos) << msg;
+  }
+  // a value that is no TOML stays one string, whatever it holds
+  EXPECT_EQ(parse_scene(kGood, "o.toml", {"scene.description=x = 4 [y]"}).description, "x = 4 [y]");
+  EXPECT_NE(set_error("scene.description=\xff").find("not valid UTF-8"), std::string::npos);
+}
+
+// DIR/scene.toml of a run holds the overrides applied: read again, it is the same scene.
+TEST(SceneInput, SceneAsRunReproducesTheOverrides) {
+  const Scene a = parse_scene(kGood, "o.toml",
+                              {"tube[0].elements=25", "stage[0].steps = 7", "time.safety=0.4", "scene.name=renamed",
+                               "scene.description=it's \"quoted\" # not a comment"});
+  const Scene b = parse_scene(a.text, "out/renamed/scene.toml");
+  EXPECT_EQ(b.name, "renamed");
+  EXPECT_EQ(b.description, "it's \"quoted\" # not a comment");
+  EXPECT_EQ(b.tubes[0].elements, 25);
+  EXPECT_EQ(b.stages[0].steps, 7);
+  EXPECT_EQ(b.time.safety, 0.4);
+  EXPECT_TRUE(b.overrides.empty());
+  // a source name with a newline cannot break the comment line that records the overrides
+  EXPECT_NO_THROW(parse_scene(parse_scene(kGood, "a\nb = 1.toml", {"stage[0].steps=3"}).text, "again"));
+}
+
+// walls = [[1,0]] used to fail at run time as a 'vdw.taper_width' problem: the
+// tube is so thin that its vdW well lies beyond its own cutoff.
+TEST(SceneInput, ThinTubesNameTheirWalls) {
+  const std::string vdw = "[scene]\nname = \"ok\"\neffects = [\"bonds\", \"vdw\"]\n";
+  for (const char* w : {"[[1,0]]", "[[1,1]]", "[[3,0]]"}) {
+    try {
+      parse_scene(vdw + tube(std::string("walls = ") + w + "\nelements = 5") + kStage, "bad.toml");
+      ADD_FAILURE() << w << " accepted";
+    } catch (const SceneError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("'tube[0].walls'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("the vdW well lies beyond the cutoff"), std::string::npos) << msg;
+      EXPECT_EQ(msg.find("taper_width'"), std::string::npos) << msg;
+    }
+  }
+  // the default taper does not fit such a tube: still the walls, with the ways out
+  expect_error(vdw + tube("walls = [[4,0]]\nelements = 5") + kStage,
+               {"'tube[0].walls'", "by default (20% of the cutoff)", "vdw.taper_width below", "vdw.cutoff = \"hard\""});
+  // ... and with a hard cutoff it runs, as does a thin tube without vdW
+  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[4,0]]\nelements = 5") + kStage + "[vdw]\ncutoff = \"hard\"\n", "ok"));
+  EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[1,0]]\nelements = 5") + kStage, "ok"));
+  // a taper width given too wide for a good tube names vdw.taper_width
+  expect_error(vdw + tube("walls = [[5,5]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"7 A\"\n",
+               {"'vdw.taper_width'", "must be below cutoff - L0", "tube[0]"});
+  // the widest tube is fine
+  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[200,200]]\nelements = 5") + kStage, "ok"));
+  expect_error(vdw + "[[stage]]\nsteps=1\n[generator]\ntype=\"bundle\"\nelements=500\nwalls=[[1,0]]\n", {"'generator.walls'"});
+}
+
+// Many cells per element make the elements long against their radius: the
+// bond's shear turns them faster than the critical step covers. The run used
+// to blow up within steps, blamed on the time step.
+TEST(SceneInput, CoarseElementsNameCellsPerElement) {
+  const std::string t = tube("walls = [[5,5]]\ncells_per_element = 64\nelements = 5");
+  // measured for (5,5) at 0.8 x the critical step: 16 cells run, 17 blow up
+  expect_error(kHead + t + kStage, {"'tube[0].cells_per_element'", "64 cells per element", "at most 15 cells", "time.safety <="});
+  EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[5,5]]\ncells_per_element = 15\nelements = 5") + kStage, "ok"));
+  expect_error(kHead + tube("walls = [[5,5]]\ncells_per_element = 17\nelements = 5") + kStage, {"'tube[0].cells_per_element'"});
+  // with local damping both the step and the limit shrink by sqrt(1 + alpha): 16 cells blew up
+  expect_error("[scene]\nname = \"ok\"\neffects = [\"bonds\", \"local_damping\"]\n" +
+                   tube("walls = [[5,5]]\ncells_per_element = 16\nelements = 5") + kStage,
+               {"'tube[0].cells_per_element'", "(with local damping)", "at most 15 cells"});
+  expect_error(kHead + t + kStage + "[time]\ndt = \"150 fs\"\n", {"'time.dt'", "tube[0]", "use dt <= 100.7 fs"});
+  EXPECT_NO_THROW(parse_scene(kHead + t + kStage + "[time]\ndt = \"150 fs\"\nallow_above_critical = true\n", "ok"));
+  EXPECT_NO_THROW(parse_scene(kHead + t + kStage + "[time]\nsafety = 0.1\n", "ok"));
+  EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[5,5]]\ncells_per_element = 10\nelements = 5") + kStage, "ok"));
+  EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[5,5]]\ncells_per_element = 1\nelements = 5") + kStage, "ok"));
+  EXPECT_NO_THROW(parse_scene(kHead + tube("preset = \"paper-mwcnt\"\ncells_per_element = 8\nelements = 5") + kStage, "ok"));
+  expect_error(kHead + tube("walls = [[5,5]]\ncells_per_element = 65\nelements = 5") + kStage,
+               {"'tube[0].cells_per_element'", "[1, 64]"});
+}
+
+TEST(SceneInput, DifferentTubeTypesNameTheKeyThatDiffers) {
+  const std::string vdw = "[scene]\nname = \"ok\"\neffects = [\"bonds\", \"vdw\"]\n";
+  expect_error(vdw + tube("name=\"a\"\npreset = \"paper-mwcnt\"\nelements = 5") +
+                   tube("name=\"b\"\nwalls = [[5,5]]\nelements = 5\ncenter = [\"0 A\", \"60 A\", \"0 A\"]") + kStage,
+               {"'tube[1].walls'", "differs from tube[0]"});
+  expect_error(vdw + tube("name=\"a\"\npreset = \"paper-mwcnt\"\nelements = 5") +
+                   tube("name=\"b\"\npreset = \"paper-mwcnt\"\ncells_per_element = 3\nelements = 5\ncenter = [\"0 A\", \"60 A\", \"0 A\"]") +
+                   kStage,
+               {"'tube[1].cells_per_element'"});
+}
+
+// ---- helper programs: no shell ------------------------------------------------
+
+TEST(Subprocess, ArgumentsReachTheProgramVerbatim) {
+  ScratchDir d;
+  const std::string odd = d.path + "/o';touch PWNED;'$(touch PWNED2)";
+  std::string why;
+  // /bin/sh here is the program under test's stand-in: it sees the argument as $1
+  EXPECT_EQ(run_program({"/bin/sh", "-c", "[ \"$1\" = \"$2\" ] && touch \"$1\"", "sh", odd, odd}, false, &why), 0) << why;
+  EXPECT_TRUE(std::filesystem::exists(odd));
+  EXPECT_FALSE(std::filesystem::exists("PWNED"));
+  EXPECT_FALSE(std::filesystem::exists(d.path + "/PWNED2"));
+}
+
+TEST(Subprocess, ReportsHowTheProgramEnded) {
+  std::string why;
+  EXPECT_EQ(run_program({"/bin/sh", "-c", "exit 3"}, true, &why), 3);
+  EXPECT_EQ(why, "/bin/sh exited with status 3");
+  EXPECT_EQ(run_program({"/bin/sh", "-c", "kill -9 $$"}, true, &why), 128 + 9);
+  EXPECT_NE(why.find("was ended by signal 9"), std::string::npos) << why;
+  EXPECT_EQ(run_program({"/nonexistent/program"}, true, &why), -1);
+  EXPECT_NE(why.find("/nonexistent/program could not be started"), std::string::npos) << why;
+  EXPECT_EQ(run_program({"no-such-program-cntdem"}, true, &why), -1);
+  EXPECT_NE(why.find("not found"), std::string::npos) << why;
+  EXPECT_EQ(run_program({"sh", "-c", "exit 0"}, true, &why), 0);  // found in PATH
+  EXPECT_EQ(path_argument("-x/fig3.csv"), "./-x/fig3.csv");
+  EXPECT_EQ(path_argument("/abs/-x"), "/abs/-x");
+}

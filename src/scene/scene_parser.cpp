@@ -542,6 +542,19 @@ std::string one_line(std::string v) {
 // keys (`scene.name="a"` + newline + `stage[0].steps=5`), which the parse of the
 // value would drop or take in silently, and would break the comment line that
 // records the overrides in the scene as run.
+// Whether text is well-formed UTF-8 (TOML text must be).
+bool valid_utf8(const std::string& v) {
+  for (std::size_t k = 0; k < v.size();) {
+    const auto c = static_cast<unsigned char>(v[k]);
+    const int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    if (!len || k + len > v.size() || (len == 2 && c < 0xc2)) return false;
+    for (int j = 1; j < len; ++j)
+      if ((static_cast<unsigned char>(v[k + j]) >> 6) != 0x2) return false;
+    k += len;
+  }
+  return true;
+}
+
 void check_override_text(const std::string& spec, const std::string& source) {
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const auto c = static_cast<unsigned char>(spec[k]);
@@ -549,6 +562,12 @@ void check_override_text(const std::string& spec, const std::string& source) {
       throw SceneError(source, "--set " + one_line(spec),
                        "contains " + control_name(c) + " at character " + std::to_string(k + 1) +
                            "; an override is one line, key=value with a single value (give several --set for several keys)");
+  }
+  if (!valid_utf8(spec)) {
+    std::string shown = spec;
+    for (char& c : shown)
+      if (static_cast<unsigned char>(c) >= 0x80) c = '?';
+    throw SceneError(source, "--set " + shown, "is not valid UTF-8 text (a scene file is UTF-8)");
   }
 }
 
@@ -664,42 +683,45 @@ void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& ba
                        (room > 0.1 ? "vdw.taper_width below " + fmt(room) + " A, " : "") + "or vdw.cutoff = \"hard\"");
 }
 
-// The critical step (TubeParams::dt_critical) takes the stiffest of the bond's
-// axial, shear, bending and twist modes. An element much longer than its
-// radius (many cells per element) adds a faster one: a shear of the bond turns
-// both elements with the lever arm T, a mode of time scale
-// t_sr = sqrt(I / (k_s A T^2)), which is below the critical step once T is a
-// few R (e.g. (5,5) with more than 8 cells at the default safety). Such runs
-// used to blow up within steps, blamed on the time step; they are refused here
-// with the cause. Like the critical step, it can be overridden by
-// time.allow_above_critical. Normal tubes (the paper's: t_sr ~ 13 t_c) are far
-// from it.
+// The critical step (TubeParams::dt_critical) comes from the bond's axial,
+// shear, bending and twist modes. An element much longer than its radius (many
+// cells per element) has a faster one: a shear of the bond turns both elements
+// with the lever arm T, a mode of time scale t_sr = sqrt(I / (k_s A T^2)),
+// which leapfrog follows only while dt < 2 t_sr (measured: (5,5) tubes blow up
+// from 17 cells per element at 0.8 x the critical step, 2.09 t_sr; with local
+// damping, as for the critical step, the limit shrinks by sqrt(1 + alpha)).
+// Such runs used to blow up within steps, blamed on the time step; they are
+// refused here with the cause, a little (5%) before the limit. Normal tubes
+// are far from it (the paper's: dt ~ 0.2 t_sr); time.allow_above_critical
+// lets a scene through, as for the critical step.
 void check_element_coarseness(const Scene& sc, const TubeParams& p, const TubeSpec& t, const std::string& base) {
   if (!sc.has("bonds") || sc.time.allow_above_critical) return;
   const double t_sr = std::sqrt(p.inertia / (p.ks * p.area * p.spacing * p.spacing)) * constants::ps_per_sqrt_amu_A2_per_eV;
   // the step the run takes (src/run/simulation.hpp choose_time_step)
-  double dtc = p.dt_critical;
+  double damping = 1.0;
   if (sc.has("local_damping")) {
     double alpha = sc.damping.local_alpha;
     for (const auto& st : sc.stages) alpha = std::max(alpha, st.local_alpha);
-    dtc /= std::sqrt(1.0 + alpha);
+    damping = std::sqrt(1.0 + alpha);
   }
   const bool given = sc.time.dt > 0;
-  const double dt = given ? sc.time.dt : sc.time.safety * dtc;
-  if (dt <= t_sr) return;
+  const double dt = given ? sc.time.dt : sc.time.safety * p.dt_critical / damping;
+  const double limit = 0.95 * 2.0 * t_sr / damping;
+  if (dt <= limit) return;
   const std::string mode = "the element spacing T = " + fmt(p.spacing) + " A is " + fmt(p.spacing / p.radius) +
                            " x the element radius R = " + fmt(p.radius) + " A, so a shear of the bond turns the elements "
-                           "faster (sqrt(I/(k_s A T^2)) = " + fmt(t_sr * 1e3) + " fs) than the time step dt = " +
-                           fmt(dt * 1e3) + " fs can follow";
+                           "fast (sqrt(I/(k_s A T^2)) = " + fmt(t_sr * 1e3) + " fs): the integration is stable only for dt below " +
+                           fmt(limit * 1e3) + " fs" + (damping > 1 ? " (with local damping)" : "") +
+                           ", which the critical step does not see; dt = " + fmt(dt * 1e3) + " fs";
   if (given)
     throw SceneError(sc.source, "time.dt",
-                     "for " + base + ", " + mode + "; use dt <= " + fmt(t_sr * 1e3) +
+                     "for " + base + ", " + mode + " would blow up within steps; use dt <= " + fmt(std::floor(limit * 1e4) / 10) +
                          " fs (this limit does not depend on the cells per element), or set allow_above_critical = true");
-  const int max_cells = static_cast<int>(std::floor(t.cells_per_element * t_sr / dt));
+  const int max_cells = static_cast<int>(std::floor(t.cells_per_element * limit / dt));
   throw SceneError(sc.source, base + ".cells_per_element",
                    std::to_string(t.cells_per_element) + " cells per element: " + mode + " (" + fmt(sc.time.safety) +
-                       " x the critical step); use at most " + std::to_string(std::max(1, max_cells)) +
-                       " cells per element, time.safety <= " + fmt(std::floor(1000.0 * sc.time.safety * t_sr / dt) / 1000.0) +
+                       " x the critical step) would blow up within steps; use at most " + std::to_string(std::max(1, max_cells)) +
+                       " cells per element, time.safety <= " + fmt(std::floor(1000.0 * sc.time.safety * limit / dt) / 1000.0) +
                        ", or time.allow_above_critical = true");
 }
 
@@ -947,14 +969,25 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     throw SceneError(source, "scene.analysis",
                      "\"" + sc.analysis + "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");
   if (sc.box.any_periodic())
-    for (const auto& st : sc.stages)
-      for (const auto& a : st.actions)
-        if (a.type == "bend_loop") throw SceneError(source, "stage.action.type", "bend_loop needs an open box (no [box] periodic)");
+    for (std::size_t k = 0; k < sc.stages.size(); ++k)
+      for (std::size_t i = 0; i < sc.stages[k].actions.size(); ++i)
+        if (sc.stages[k].actions[i].type == "bend_loop")
+          throw SceneError(source, "stage[" + std::to_string(k) + "].action[" + std::to_string(i) + "].type",
+                           "bend_loop needs an open box (no [box] periodic)");
   if (sc.has("vdw") && sc.tubes.size() > 1) {
-    for (const auto& t : sc.tubes)
-      if (t.preset != sc.tubes[0].preset || t.walls != sc.tubes[0].walls ||
-          t.cells_per_element != sc.tubes[0].cells_per_element)
-        throw SceneError(source, "tube", "vdW between different tube types is not supported yet: all tubes must share preset/walls/cells_per_element");
+    const TubeSpec& t0 = sc.tubes[0];
+    for (std::size_t k = 1; k < sc.tubes.size(); ++k) {
+      const TubeSpec& t = sc.tubes[k];
+      // name the key in which this tube differs from the first
+      const char* what = t.preset != t0.preset ? (t.preset.empty() ? "walls" : "preset")
+                         : t.walls != t0.walls ? "walls"
+                         : t.cells_per_element != t0.cells_per_element ? "cells_per_element"
+                                                                       : nullptr;
+      if (what)
+        throw SceneError(source, "tube[" + std::to_string(k) + "]." + what,
+                         "differs from tube[0] (\"" + t0.name + "\"): vdW between different tube types is not supported "
+                         "yet; with the \"vdw\" effect all tubes must share preset/walls/cells_per_element");
+    }
   }
   return sc;
 }
