@@ -92,3 +92,9 @@ foreach(bench bench_backends scaling)
   set_tests_properties(perf_${bench}_quick PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS perf
     FAIL_REGULAR_EXPRESSION "failed|Traceback|error:")
 endforeach()
+
+# Hostile and unlucky input through the command line (issue 12): odd folder
+# names run no shell and keep their pictures; empty names, a newline in --set,
+# a FIFO scene and a --mib beyond free memory are refused; scene.toml reruns.
+add_test(NAME cli_safety COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_safety.sh $<TARGET_FILE:cntdem> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli_safety PROPERTIES PASS_REGULAR_EXPRESSION "cli safety: ok" TIMEOUT 300)
