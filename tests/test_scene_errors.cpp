@@ -494,9 +494,10 @@ TEST(SceneInput, ThinTubesNameTheirWalls) {
   // ... and with a hard cutoff it runs, as does a thin tube without vdW
   EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[4,0]]\nelements = 5") + kStage + "[vdw]\ncutoff = \"hard\"\n", "ok"));
   EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[1,0]]\nelements = 5") + kStage, "ok"));
-  // a taper width given too wide for a good tube names vdw.taper_width
-  expect_error(vdw + tube("walls = [[5,5]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"7 A\"\n",
-               {"'vdw.taper_width'", "must be below cutoff - L0", "tube[0]"});
+  // a taper width given too wide for a tube with room for a taper is the width's
+  // fault, named 'vdw.taper_width' when the model is built (test_vdw_models)
+  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[5,5]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"7 A\"\n", "ok"));
+  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[2,2]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"0.4 A\"\n", "ok"));
   // the widest tube is fine
   EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[200,200]]\nelements = 5") + kStage, "ok"));
   expect_error(vdw + "[[stage]]\nsteps=1\n[generator]\ntype=\"bundle\"\nelements=500\nwalls=[[1,0]]\n", {"'generator.walls'"});

@@ -538,10 +538,6 @@ std::string one_line(std::string v) {
   return v;
 }
 
-// An override is one line: a newline would let the value text carry further
-// keys (`scene.name="a"` + newline + `stage[0].steps=5`), which the parse of the
-// value would drop or take in silently, and would break the comment line that
-// records the overrides in the scene as run.
 // Whether text is well-formed UTF-8 (TOML text must be).
 bool valid_utf8(const std::string& v) {
   for (std::size_t k = 0; k < v.size();) {
@@ -555,6 +551,10 @@ bool valid_utf8(const std::string& v) {
   return true;
 }
 
+// An override is one line: a newline would let the value text carry further
+// keys (`scene.name="a"` + newline + `stage[0].steps=5`), which the parse of the
+// value would drop or take in silently, and would break the comment line that
+// records the overrides in the scene as run.
 void check_override_text(const std::string& spec, const std::string& source) {
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const auto c = static_cast<unsigned char>(spec[k]);
@@ -650,7 +650,8 @@ void check_scene_name(const std::string& file, const std::string& name) {
 // L0 = 2r + g0 with a wall gap g0 ~ 3.58 A, so a thin tube has its well beyond
 // the cutoff (r < g0/3), or the default taper (20% of the cutoff = r) reaching
 // into it (r < g0/2). Checked here, before any run, so that the message names
-// the tube's key; a given taper width that is too large names vdw.taper_width.
+// the tube's key rather than vdw.taper_width, which the user may never have
+// written.
 void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& base,
                      const std::string& key) {
   const double gap = p.L0 - 2.0 * p.tube_radius;  // equilibrium wall gap, ~3.58 A for every tube
@@ -669,10 +670,10 @@ void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& ba
   const double room = p.cutoff - p.L0;  // the taper has to fit between the well and the cutoff
   const double width = sc.vdw.taper_width > 0 ? sc.vdw.taper_width : 0.2 * p.cutoff;
   if (width < room) return;
-  if (sc.vdw.taper_width > 0 && room > 0.1)
-    throw SceneError(sc.source, "vdw.taper_width",
-                     "must be below cutoff - L0 = " + fmt(room) + " A for " + base + " (the taper has to start outside the "
-                     "vdW well; " + geometry + "), got " + fmt(width) + " A");
+  // a width given too large for a tube that has room for a taper (0.1 A is the
+  // least allowed) is the width's fault: the vdW stage names vdw.taper_width
+  // when it builds the model (src/run/vdw_stage.hpp)
+  if (sc.vdw.taper_width > 0 && room > 0.1) return;
   const bool given = sc.vdw.taper_width > 0;
   const double r_min = given ? (gap + width) / (ratio - 2.0) : gap / (0.8 * ratio - 2.0);
   throw SceneError(sc.source, key,
