@@ -89,6 +89,7 @@ add_library(cntdem_core STATIC
   src/run/kokkos_runtime.cpp
   src/run/runner.cpp
   src/run/interrupt.cpp
+  src/run/subprocess.cpp
   src/run/backend_serial.cpp
   src/run/backend_openmp.cpp
   src/run/device_info.cpp
