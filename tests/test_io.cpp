@@ -317,15 +317,21 @@ TEST_F(IoTest, LammpsDumpFrames) {
   EXPECT_EQ(lines[f2 + 1], "20");
   EXPECT_EQ(lines[f2 + 2], "ITEM: NUMBER OF ATOMS");
   EXPECT_EQ(lines[f2 + 3], "5");
-  EXPECT_EQ(lines[f2 + 4], "ITEM: BOX BOUNDS ff ff ff");
-  EXPECT_EQ(lines[f2 + 5], "-1 4");
+  // open axes: the frame's bounding box, centres -/+ R (x = 200 + 10i + k, R = 10 + i)
+  EXPECT_EQ(lines[f2 + 4], "ITEM: BOX BOUNDS ss ss ss");
+  EXPECT_EQ(lines[f2 + 5], "190 254");
+  EXPECT_EQ(lines[f2 + 6], "191 255");
+  EXPECT_EQ(lines[f2 + 7], "192 256");
   EXPECT_EQ(lines[f2 + 8], "ITEM: ATOMS id type mol x y z vx vy vz quatw quati quatj quatk radius");
+  // ids from 1 (LAMMPS refuses 0): element i has id i + 1
+  for (std::size_t i = 0; i < kN; ++i)
+    EXPECT_EQ(lines[f2 + 9 + i].substr(0, lines[f2 + 9 + i].find(' ')), std::to_string(i + 1));
   // Element 4 (tube 1): x = 200 + 40 + k, v = 2 + 0.5k, q for 180 degrees about z.
   std::istringstream atom(lines[f2 + 9 + 4]);
   std::vector<double> c;
   for (double v; atom >> v;) c.push_back(v);
   ASSERT_EQ(c.size(), 14u);
-  EXPECT_EQ(c[0], 4);
+  EXPECT_EQ(c[0], 5);
   EXPECT_EQ(c[1], 2);
   EXPECT_EQ(c[2], 2);
   EXPECT_EQ(c[3], 240);
@@ -414,7 +420,8 @@ TEST_F(IoTest, UnclosedFileIsReadable) {
 
 TEST_F(IoTest, PeriodicBoxBoundaryInH5mdAndDump) {
   // H5MD 1.1: box/boundary is "periodic" or "none" per axis, edges = hi - lo;
-  // the LAMMPS dump header carries pp (periodic) or ff (fixed) per axis
+  // the LAMMPS dump header carries pp (periodic, the box) or ss (open: the
+  // frame's bounding box, here z = 10i + 2 -/+ (10 + i)) per axis
   StaticData d = make_static();
   d.periodic = {true, true, false};
   {
@@ -436,5 +443,74 @@ TEST_F(IoTest, PeriodicBoxBoundaryInH5mdAndDump) {
   EXPECT_STREQ(&buf[2 * w], "none");
   EXPECT_EQ(read<double>(file, "/particles/tubes/box/edges", H5T_NATIVE_DOUBLE), (std::vector<double>{5, 7, 9}));
   const std::string dump = slurp(dir / "run.dump");
-  EXPECT_NE(dump.find("ITEM: BOX BOUNDS pp pp ff\n-1 4\n-2 5\n-3 6\n"), std::string::npos) << dump.substr(0, 200);
+  EXPECT_NE(dump.find("ITEM: BOX BOUNDS pp pp ss\n-1 4\n-2 5\n-8 56\n"), std::string::npos) << dump.substr(0, 200);
+}
+
+// Every frame's box: along open axes it encloses every element (centre -/+ R)
+// and touches the outermost one; along periodic axes it is the periodic box.
+// Positions spread over +-1e4 A with a drift, so the box moves between frames.
+TEST_F(IoTest, LammpsDumpFrameBoxEnclosesEveryAtom) {
+  StaticData d = make_static();
+  d.periodic = {true, false, false};
+  const int frames = 4;
+  {
+    LammpsDump dump((dir / "run.dump").string(), d);
+    for (int f = 0; f < frames; ++f) {
+      FrameData fd(f);
+      for (std::size_t i = 0; i < kN; ++i)
+        for (int k = 0; k < 3; ++k)
+          fd.x[3 * i + k] = 1e4 * std::sin(1.3 * static_cast<double>(3 * i + k) + 0.7 * f) + 123.456789 * f * (k - 1) + 0.1;
+      dump.write_frame(fd.frame);
+    }
+  }
+  std::ifstream in(dir / "run.dump");
+  for (int f = 0; f < frames; ++f) {
+    std::string l;
+    for (int k = 0; k < 4; ++k) std::getline(in, l);
+    std::getline(in, l);
+    ASSERT_EQ(l, "ITEM: BOX BOUNDS pp ss ss");
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) in >> lo[k] >> hi[k];
+    std::getline(in, l);
+    std::getline(in, l);
+    ASSERT_EQ(l.rfind("ITEM: ATOMS id", 0), 0u) << l;
+    EXPECT_EQ(lo[0], d.box_lo[0]);
+    EXPECT_EQ(hi[0], d.box_hi[0]);
+    double a[3] = {1e300, 1e300, 1e300}, b[3] = {-1e300, -1e300, -1e300};
+    for (std::size_t i = 0; i < kN; ++i) {
+      std::getline(in, l);
+      std::istringstream atom(l);
+      std::vector<double> c;
+      for (double v; atom >> v;) c.push_back(v);
+      ASSERT_EQ(c.size(), 14u);
+      EXPECT_EQ(c[0], static_cast<double>(i + 1));
+      const double r = c[13];
+      for (int k = 1; k < 3; ++k) {
+        // the exact centre lies R inside (the bounds carry 17 digits), the
+        // written one (10 digits) to its rounding
+        const double x = 1e4 * std::sin(1.3 * static_cast<double>(3 * i + k) + 0.7 * f) + 123.456789 * f * (k - 1) + 0.1;
+        EXPECT_LE(lo[k], x - r) << "frame " << f << " element " << i << " axis " << k;
+        EXPECT_GE(hi[k], x + r) << "frame " << f << " element " << i << " axis " << k;
+        EXPECT_NEAR(c[3 + k], x, 1e-9 * std::abs(x));
+        a[k] = std::min(a[k], c[3 + k] - r);
+        b[k] = std::max(b[k], c[3 + k] + r);
+      }
+    }
+    for (int k = 1; k < 3; ++k) {  // tight: the outermost element touches it
+      EXPECT_NEAR(lo[k], a[k], 1e-9 * std::abs(a[k]));
+      EXPECT_NEAR(hi[k], b[k], 1e-9 * std::abs(b[k]));
+    }
+  }
+  // no element (or no finite position): the StaticData box
+  StaticData e = make_static();
+  e.n = 0;
+  e.id.clear();
+  e.tube.clear();
+  e.radius.clear();
+  {
+    LammpsDump dump((dir / "empty.dump").string(), e);
+    FrameData fd(0);
+    dump.write_frame(fd.frame);
+  }
+  EXPECT_NE(slurp(dir / "empty.dump").find("ITEM: BOX BOUNDS ss ss ss\n-1 4\n-2 5\n-3 6\n"), std::string::npos);
 }
