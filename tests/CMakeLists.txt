@@ -96,3 +96,11 @@ foreach(bench bench_backends scaling)
   set_tests_properties(perf_${bench}_quick PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS perf
     FAIL_REGULAR_EXPRESSION "failed|Traceback|error:")
 endforeach()
+
+# LAMMPS itself reads the last frame of trajectory.dump (read_dump ... box yes
+# add keep): ids 1..n, the frame's box, positions equal to trajectory.h5's to
+# 1e-8 relative. Skipped where no LAMMPS binary is installed (scripts/test.sh
+# installs Debian's lammps).
+add_test(NAME cli_lammps_dump COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_lammps_dump.sh $<TARGET_FILE:cntdem>)
+set_tests_properties(cli_lammps_dump PROPERTIES PASS_REGULAR_EXPRESSION "cli lammps dump: ok" SKIP_RETURN_CODE 77
+                     ENVIRONMENT "OMP_WAIT_POLICY=passive")
