@@ -15,6 +15,20 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
+# Test-only Debian packages (setup.sh installs what the build needs), the same
+# way setup.sh installs its own: lammps (lmp), so that cli_lammps_dump reads
+# trajectory.dump with LAMMPS itself (about 26 packages, 95 MB installed).
+TEST_PKGS="lammps"
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+missing=""
+for p in $TEST_PKGS; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+  echo "[test] installing test-only Debian packages:$missing"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing >/dev/null
+fi
 export OMP_PROC_BIND=${OMP_PROC_BIND:-false}
 (cd "${BUILD_DIR:-$root/build}" && ctest --output-on-failure -j"${CNTDEM_JOBS:-$(nproc)}" "$@")
 
