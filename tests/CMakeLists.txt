@@ -97,8 +97,16 @@ foreach(bench bench_backends scaling)
     FAIL_REGULAR_EXPRESSION "failed|Traceback|error:")
 endforeach()
 
-# Hostile and unlucky input through the command line (issue 12): odd folder
+# Hostile and unlucky input through the command line: odd folder
 # names run no shell and keep their pictures; empty names, a newline in --set,
 # a FIFO scene and a --mib beyond free memory are refused; scene.toml reruns.
 add_test(NAME cli_safety COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_safety.sh $<TARGET_FILE:cntdem> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_safety PROPERTIES PASS_REGULAR_EXPRESSION "cli safety: ok" TIMEOUT 300)
+
+# LAMMPS itself reads the last frame of trajectory.dump (read_dump ... box yes
+# add keep): ids 1..n, the frame's box, positions equal to trajectory.h5's to
+# 1e-8 relative. Skipped where no LAMMPS binary is installed (scripts/test.sh
+# installs Debian's lammps).
+add_test(NAME cli_lammps_dump COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_lammps_dump.sh $<TARGET_FILE:cntdem>)
+set_tests_properties(cli_lammps_dump PROPERTIES PASS_REGULAR_EXPRESSION "cli lammps dump: ok" SKIP_RETURN_CODE 77
+                     ENVIRONMENT "OMP_WAIT_POLICY=passive")
