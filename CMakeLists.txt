@@ -70,6 +70,11 @@ target_link_libraries(cntdem_io PUBLIC ${HDF5_C_LIBRARIES})
 
 # --- scene files (host only, no Kokkos) ---------------------------------------
 add_library(cntdem_scene STATIC
+  src/effects/effect_catalog.cpp
+  src/effects/bonds_effect.cpp
+  src/effects/vdw_effect.cpp
+  src/effects/local_damping_effect.cpp
+  src/effects/viscous_damping_effect.cpp
   src/scene/quantity.cpp
   src/scene/scene_parser.cpp
   src/scene/builtin_scenes.cpp)
@@ -99,12 +104,11 @@ add_library(cntdem_core STATIC
 if(CNTDEM_HAS_CUDA)
   target_sources(cntdem_core PRIVATE src/run/backend_cuda.cpp)
 endif()
-cntdem_host_only(
-  src/params/quadrature.cpp src/params/vdw_integrals.cpp src/params/chirality.cpp src/params/tube_params.cpp
-  src/params/params_report.cpp src/params/fig3.cpp
-  src/io/h5md_writer.cpp src/io/xdmf_writer.cpp src/io/lammps_dump.cpp src/io/thermo_log.cpp src/io/output_folder.cpp
-  src/run/interrupt.cpp
-  src/scene/quantity.cpp src/scene/scene_parser.cpp src/scene/builtin_scenes.cpp)
+# The host-only libraries, from their own source lists (one list per library).
+foreach(lib cntdem_params cntdem_io cntdem_scene)
+  get_target_property(lib_sources ${lib} SOURCES)
+  cntdem_host_only(${lib_sources})
+endforeach()
 target_include_directories(cntdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/kernels
                            ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cntdem_core PUBLIC cntdem_scene cntdem_params cntdem_io Kokkos::kokkos Eigen3::Eigen

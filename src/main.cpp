@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "build/host_system.hpp"
+#include "effects/effect_catalog.hpp"
 #include "io/checkpoint_file.hpp"
 #include "params/fig3.hpp"
 #include "params/params_report.hpp"
@@ -42,6 +43,7 @@ const char* kUsage =
     "  fig3               write the data and picture of the paper's Fig. 3\n"
     "  generate SCENE     build a generator scene's system and report it (no run)\n"
     "  accuracy           the accuracy/cost study of the model options\n"
+    "  effects            list the effects a scene can ask for: sections, keys, units, energies\n"
     "  backends           list the backends compiled into this binary, and their hardware\n"
     "  bandwidth          measure the memory copy bandwidth of a backend (GPU: device to device)\n"
     "\n"
@@ -451,6 +453,16 @@ int main(int argc, char** argv) {
   if (cmd == "fig3") return cmd_fig3(args);
   if (cmd == "accuracy") return cmd_accuracy(args);
   if (cmd == "bandwidth") return cmd_bandwidth(args);
+  if (cmd == "effects") {
+    if (wants_help(args)) {
+      std::cout << "usage: cntdem effects\n\nLists every effect a scene can ask for, with its scene section, keys "
+                   "(type, unit, range, default), where it runs and the energies it contributes.\n";
+      return 0;
+    }
+    if (!args.empty()) usage_error("effects takes no arguments", kUsage);
+    std::cout << describe_effects();
+    return 0;
+  }
   if (cmd == "backends") {
     for (const auto& b : available_backends()) std::cout << describe_backend(b) << "\n";
     return 0;

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Host-only tests (no Kokkos runtime needed).
-foreach(name params io scene_errors ring_analysis generators model_presets)
+foreach(name params io scene_errors ring_analysis generators model_presets effects)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -37,6 +37,9 @@ endforeach()
 add_test(NAME cli_params_reproduces_tables COMMAND cntdem params)
 set_tests_properties(cli_params_reproduces_tables PROPERTIES
   PASS_REGULAR_EXPRESSION "Table 1.*2880.*25\\.4.*Table 2.*5\\.06.*10\\.17.*2\\.82.*0\\.566.*Table 3.*10\\.77.*0\\.000916.*1\\.309")
+add_test(NAME cli_effects_lists_every_effect COMMAND cntdem effects)
+set_tests_properties(cli_effects_lists_every_effect PROPERTIES
+  PASS_REGULAR_EXPRESSION "bonds - .*formulation: one of: incremental, total.*vdw - .*E_vdw.*skin: length in .0.1, 1000. A.*local_damping - .*local_alpha.*viscous_damping - .*viscous_rate")
 add_test(NAME cli_help COMMAND cntdem run --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "--backend.*--threads.*--out")
 add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_unit.toml --out ${CMAKE_BINARY_DIR}/cli_bad)

@@ -118,7 +118,7 @@ LoadSums load_sums(const std::string& formulation, long steps) {
   for (long k = 0; k < steps; ++k) sim.step();
   sim.compute_forces();
   LoadSums out;
-  out.vdw_energy = sim.thermo().vdw_energy;
+  out.vdw_energy = sim.thermo().energy("vdw");
   const HostState s = sim.download();
   double F[3] = {0, 0, 0}, M[3] = {0, 0, 0}, fmax = 0, mmax = 0;
   for (int i = 0; i < h.n; ++i) {
@@ -345,7 +345,7 @@ StraighteningRun bend_twist_bond(const std::string& formulation, double angle) {
   for (int k = 0; k < turn_steps; ++k) sim.step();
   sim.compute_forces();
   r.bent_angle = relative_angle();
-  r.bent_energy = sim.thermo().bond_energy;
+  r.bent_energy = sim.thermo().energy("bond");
   sim.begin_stage(sc.stages[1]);
   for (; r.release_steps < 40000; ++r.release_steps) {
     sim.compute_forces();
@@ -358,7 +358,7 @@ StraighteningRun bend_twist_bond(const std::string& formulation, double angle) {
   sim.compute_forces();
   const HostState s = sim.download();
   r.final_angle = relative_angle();
-  r.final_energy = sim.thermo().bond_energy;
+  r.final_energy = sim.thermo().energy("bond");
   r.finite = all_finite(s);
   r.quaternion_error = max_quaternion_norm_error(s);
   return r;
@@ -385,7 +385,7 @@ StraighteningRun release_circle(const std::string& formulation, int elements, lo
   sim.begin_stage(sc.stages[0]);
   for (long k = 0; k < bend_steps; ++k) sim.step();
   sim.compute_forces();
-  r.bent_energy = sim.thermo().bond_energy;
+  r.bent_energy = sim.thermo().energy("bond");
   r.bent_angle = analyze_ring(sim.download().x, 0, h.n, spacing, {}).turning_angle;
   sim.begin_stage(sc.stages[1]);
   sim.compute_forces();
@@ -406,7 +406,7 @@ StraighteningRun release_circle(const std::string& formulation, int elements, lo
   r.final_total = full_step_energy(sim);
   const HostState s = sim.download();
   r.final_angle = analyze_ring(s.x, 0, h.n, spacing, {}).turning_angle;
-  r.final_energy = sim.thermo().bond_energy;
+  r.final_energy = sim.thermo().energy("bond");
   r.finite = all_finite(s);
   r.quaternion_error = max_quaternion_norm_error(s);
   return r;

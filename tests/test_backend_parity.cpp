@@ -99,7 +99,7 @@ struct EnergyDiff {
 const char* kEnergyNames[4] = {"E_bond", "E_vdw", "E_kin", "E_total"};
 EnergyDiff energy_difference(const Thermo& a, const Thermo& b) {
   auto rel = [](double x, double y) { return std::fabs(x - y) / std::max(std::fabs(x), 1e-300); };
-  return {{rel(a.bond_energy, b.bond_energy), rel(a.vdw_energy, b.vdw_energy), rel(a.kinetic(), b.kinetic()),
+  return {{rel(a.energy("bond"), b.energy("bond")), rel(a.energy("vdw"), b.energy("vdw")), rel(a.kinetic(), b.kinetic()),
            rel(a.total(), b.total())}};
 }
 
@@ -137,8 +137,8 @@ TYPED_TEST(BackendParityWithSerial, ForcesTorquesAndEnergiesAfter1000Steps) {
   const std::string name = TypeParam::name();
 
   // the scene really has vdW contacts at step 0 and loaded bonds by step 1
-  ASSERT_LT(ref.early[0].thermo.vdw_energy, -10.0);
-  ASSERT_GT(ref.early[1].thermo.bond_energy, 0.0);
+  ASSERT_LT(ref.early[0].thermo.energy("vdw"), -10.0);
+  ASSERT_GT(ref.early[1].thermo.energy("bond"), 0.0);
   ASSERT_GT(max_abs(ref.early[1].state.torque), 0.0);
 
   const int steps[3] = {0, 1, 10};
@@ -154,8 +154,8 @@ TYPED_TEST(BackendParityWithSerial, ForcesTorquesAndEnergiesAfter1000Steps) {
   const EnergyDiff d = energy_difference(ref.final.thermo, got.final.thermo);
   const EnergyDiff s = shadow_difference();
   const Thermo& e = ref.final.thermo;
-  std::printf("[ parity   ] Serial after 1000 steps: E_bond %.6e, E_vdw %.6e, E_kin %.6e, E_total %.6e eV\n", e.bond_energy,
-              e.vdw_energy, e.kinetic(), e.total());
+  std::printf("[ parity   ] Serial after 1000 steps: E_bond %.6e, E_vdw %.6e, E_kin %.6e, E_total %.6e eV\n", e.energy("bond"),
+              e.energy("vdw"), e.kinetic(), e.total());
   for (int k = 0; k < 4; ++k) {
     const double bound = 1000.0 * s.e[k] + 1e-13;
     std::printf("[ parity   ] %s vs Serial after 1000 steps: %-7s %.3e relative (shadow %.3e, bound %.3e)\n",

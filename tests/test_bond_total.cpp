@@ -252,7 +252,7 @@ TYPED_TEST(BondTotalKernels, ChainLoadsBalanceAndMatchTheLaw) {
       Tq[3 * j + c] += comp(r.torque_j, c);
     }
   }
-  EXPECT_NEAR(sim.thermo().bond_energy, energy, 1e-12 * energy);
+  EXPECT_NEAR(sim.thermo().energy("bond"), energy, 1e-12 * energy);
   double fmax = 0, tmax = 0;
   for (int k = 0; k < 3 * h.n; ++k) {
     fmax = std::max(fmax, std::fabs(F[k]));

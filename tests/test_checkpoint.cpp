@@ -199,13 +199,13 @@ TYPED_TEST(Restart, CheckpointFileContinuesBitwise) {
   // and the energies of the next force evaluation
   straight.compute_forces();
   second.compute_forces();
-  const double eb = straight.thermo().bond_energy, ev = straight.thermo().vdw_energy;
+  const double eb = straight.thermo().energy("bond"), ev = straight.thermo().energy("vdw");
   if (host_backend<TypeParam>()) {
-    EXPECT_EQ(second.thermo().bond_energy, eb);
-    EXPECT_EQ(second.thermo().vdw_energy, ev);
+    EXPECT_EQ(second.thermo().energy("bond"), eb);
+    EXPECT_EQ(second.thermo().energy("vdw"), ev);
   } else {
-    EXPECT_NEAR(second.thermo().bond_energy, eb, kDeviceRestartTolerance * std::fabs(eb));
-    EXPECT_NEAR(second.thermo().vdw_energy, ev, kDeviceRestartTolerance * std::fabs(ev));
+    EXPECT_NEAR(second.thermo().energy("bond"), eb, kDeviceRestartTolerance * std::fabs(eb));
+    EXPECT_NEAR(second.thermo().energy("vdw"), ev, kDeviceRestartTolerance * std::fabs(ev));
   }
   fs::remove(path);
 }

@@ -113,17 +113,17 @@ TYPED_TEST(Interpenetration, CrossingTubesArePushedApartWithFiniteForces) {
 
   // until out of the core and in adhesive contact (checked every 20 steps)
   const Track t = run(sim, 21, 3000, 20, [&](auto& sm, const HostState& s) {
-    return min_gap(s, 21) / r - 2.0 > 0.25 && sm.thermo().vdw_energy < 0.0 && max_abs(s.v) < 0.5;
+    return min_gap(s, 21) / r - 2.0 > 0.25 && sm.thermo().energy("vdw") < 0.0 && max_abs(s.v) < 0.5;
   });
   ASSERT_TRUE(t.finite) << "NaN or inf";
   EXPECT_LE(t.max_force, 4.0 * f_core);
   const HostState s = sim.download();
   const double D_end = min_gap(s, 21) / r - 2.0;
   EXPECT_GT(D_end, 0.25) << "still overlapping";  // out of the core
-  EXPECT_LT(sim.thermo().vdw_energy, 0.0);        // and held in adhesive contact
+  EXPECT_LT(sim.thermo().energy("vdw"), 0.0);        // and held in adhesive contact
   std::printf("crossing, damped: start D = %.3f, max |F| = %.3g eV/A (core %.3g per pair), after %ld steps D = %.3f, "
               "E_vdw %.3f eV\n",
-              min_gap(s0, 21) / r - 2.0, t.max_force, f_core, t.steps, D_end, sim.thermo().vdw_energy);
+              min_gap(s0, 21) / r - 2.0, t.max_force, f_core, t.steps, D_end, sim.thermo().energy("vdw"));
 }
 
 // The same crossing undamped, at three depths: the overlap energy (bounded

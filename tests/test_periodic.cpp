@@ -94,8 +94,8 @@ TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
     EXPECT_LE(max_diff(sa.force, sb.force), 1e-13 * fmax) << "step " << step;
     EXPECT_LE(max_diff(sa.torque, sb.torque), 1e-13 * tmax) << "step " << step;
     const Thermo ta = a.thermo(), tb = b.thermo();
-    EXPECT_NEAR(ta.vdw_energy, tb.vdw_energy, 1e-13 * std::fabs(ta.vdw_energy)) << "step " << step;
-    EXPECT_LT(ta.vdw_energy, 0.0);
+    EXPECT_NEAR(ta.energy("vdw"), tb.energy("vdw"), 1e-13 * std::fabs(ta.energy("vdw"))) << "step " << step;
+    EXPECT_LT(ta.energy("vdw"), 0.0);
     a.advance();
     b.advance();
   }
@@ -130,9 +130,9 @@ TYPED_TEST(Periodic, RunWithFoldingAtRebuildsTracksTheUnwrappedRun) {
     EXPECT_LT(sb.x[3 * i], kL + 1.0);
   }
   const Thermo ta = a.thermo(), tb = b.thermo();
-  EXPECT_NEAR(ta.bond_energy, tb.bond_energy, 1e-8 * std::fabs(ta.bond_energy));
-  EXPECT_NEAR(ta.vdw_energy, tb.vdw_energy, 1e-8 * std::fabs(ta.vdw_energy));
-  EXPECT_GT(ta.bond_energy, 1e-3);
+  EXPECT_NEAR(ta.energy("bond"), tb.energy("bond"), 1e-8 * std::fabs(ta.energy("bond")));
+  EXPECT_NEAR(ta.energy("vdw"), tb.energy("vdw"), 1e-8 * std::fabs(ta.energy("vdw")));
+  EXPECT_GT(ta.energy("bond"), 1e-3);
 }
 
 TYPED_TEST(Periodic, GeneratedFilmAndBundleRun) {
@@ -145,7 +145,7 @@ TYPED_TEST(Periodic, GeneratedFilmAndBundleRun) {
     cntdem::testing::run_stages(sim);
     sim.check_health();  // finite, no vdW choice overflow
     const Thermo t = sim.thermo();
-    EXPECT_LT(t.vdw_energy, 0.0) << type;
+    EXPECT_LT(t.energy("vdw"), 0.0) << type;
     EXPECT_TRUE(std::isfinite(t.total())) << type;
     EXPECT_GT(sim.vdw()->neighbors().pairs(), 10L * h.n) << type;
   }

@@ -350,7 +350,7 @@ TYPED_TEST(MixedPrecision, UndampedRunEnergyFollowsDouble) {
         sim.compute_forces();
         const Thermo t = sim.thermo();
         e.push_back(t.total());
-        bond_max = std::max(bond_max, t.bond_energy);
+        bond_max = std::max(bond_max, t.energy("bond"));
         if (k % every == 0) {
           const HostState st = sim.download();
           const auto [Fb, Mb] = largest_bond_loads(sim);

@@ -30,7 +30,7 @@ const char* kScene =
 
 nlohmann::json snapshot(Simulation<Kokkos::DefaultHostExecutionSpace>* /*unused tag*/, const Thermo& t,
                         const HostState& s) {
-  return {{"step", t.step}, {"bond_energy", t.bond_energy}, {"vdw_energy", t.vdw_energy},
+  return {{"step", t.step}, {"bond_energy", t.energy("bond")}, {"vdw_energy", t.energy("vdw")},
           {"kinetic_energy", t.kinetic()}, {"force", s.force}, {"torque", s.torque}};
 }
 

@@ -31,8 +31,8 @@ TYPED_TEST(RingShort, BendsClosesAndRelaxesDownhill) {
   const double contour = 999 * p.spacing, overlap = 300.0;
   const double kappa = 2 * M_PI / (contour - overlap);
   const double expected_bend = 0.5 * p.bending_stiffness * kappa * kappa * contour;
-  EXPECT_NEAR(bent.bond_energy, expected_bend, 0.03 * expected_bend);
-  EXPECT_LT(bent.vdw_energy, -10.0);  // the overlapping ends attract
+  EXPECT_NEAR(bent.energy("bond"), expected_bend, 0.03 * expected_bend);
+  EXPECT_LT(bent.energy("vdw"), -10.0);  // the overlapping ends attract
 
   const HostState s = sim.download();
   const RingAnalysis r = analyze_ring(s.x, 0, h.n, p.spacing, s.vdw_choice_count);

@@ -27,5 +27,5 @@ TYPED_TEST(TwoTubes, SettleAtEq1Equilibrium) {
   // converged to 1e-6 eV/A against a well stiffness of ~3.6 eV/A^2: the
   // spacing is exact to ~1e-6 A; 0.1% allows for end effects of the chains
   EXPECT_NEAR(L, L0, 1e-3 * L0);
-  EXPECT_LT(sim.thermo().vdw_energy, 0.0);
+  EXPECT_LT(sim.thermo().energy("vdw"), 0.0);
 }

@@ -446,7 +446,7 @@ TEST(VdwModelsParity, MultiRuleOpenMPEqualsSerialBitwise) {
     sim.begin_stage(sc.stages[0]);
     for (int k = 0; k < 100; ++k) sim.step();
     sim.compute_forces();
-    return std::make_pair(sim.download(), sim.thermo().vdw_energy);
+    return std::make_pair(sim.download(), sim.thermo().energy("vdw"));
   };
   const auto a = run(Kokkos::Serial{}), b = run(Kokkos::OpenMP{});
   EXPECT_LT(a.second, -1.0);

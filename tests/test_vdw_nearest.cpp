@@ -45,7 +45,7 @@ TYPED_TEST(VdwNearestRule, AlignedTubesOnePairPerElement) {
   sim.compute_forces();
   double V, g;
   make_vdw_law(paper_mwcnt(), 0.25).pair(L * L, V, g);
-  EXPECT_NEAR(sim.thermo().vdw_energy, 30 * V, 1e-12 * std::fabs(30 * V));
+  EXPECT_NEAR(sim.thermo().energy("vdw"), 30 * V, 1e-12 * std::fabs(30 * V));
 }
 
 TYPED_TEST(VdwNearestRule, ForcesAreMinusGradientAndBalance) {
@@ -69,7 +69,7 @@ TYPED_TEST(VdwNearestRule, ForcesAreMinusGradientAndBalance) {
     Simulation<E> probe(sc, h);
     set_positions(probe, x);
     probe.compute_forces();
-    return probe.thermo().vdw_energy;
+    return probe.thermo().energy("vdw");
   };
   int checked = 0;
   for (int i = 0; i < h.n; i += 7) {
@@ -170,7 +170,7 @@ void expect_matches_host_definition(const std::string& text, int min_choices_see
   }
   EXPECT_EQ(mismatched, 0);
   EXPECT_GE(most, min_choices_seen);  // the scene exercises what it is meant to
-  EXPECT_NEAR(sim.thermo().vdw_energy, energy, 1e-12 * std::fabs(energy));
+  EXPECT_NEAR(sim.thermo().energy("vdw"), energy, 1e-12 * std::fabs(energy));
 }
 
 }  // namespace

@@ -123,8 +123,9 @@ class Adhesion:
 
     def measure(self, rec):
         a, b = rec["short"], rec["long"]
-        ea = a["final"]["bond_energy_eV"] + a["final"]["vdw_energy_eV"]
-        eb = b["final"]["bond_energy_eV"] + b["final"]["vdw_energy_eV"]
+        # a run record holds the energies of the effects that ran
+        ea = a["final"].get("bond_energy_eV", 0.0) + a["final"]["vdw_energy_eV"]
+        eb = b["final"].get("bond_energy_eV", 0.0) + b["final"]["vdw_energy_eV"]
         T = _spacing_of(a)
         return {"energy_per_length": (eb - ea) / ((b["_elements"][0] - a["_elements"][0]) * T),
                 "spacing": b["analysis"]["mean_spacing_A"],

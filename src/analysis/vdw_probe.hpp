@@ -34,9 +34,9 @@ class VdwProbe {
       for (int c = 0; c < 3; ++c) xm(i, c) = x[3 * i + c];
     Kokkos::deep_copy(s_.x, xm);
     Kokkos::deep_copy(s_.force, 0.0);
-    stage_.compute(s_, 0.0, timers_);
+    stage_.compute(s_, StepContext{}, timers_);
     stage_.check();
-    if (E) *E = stage_.energy();
+    if (E) *E = stage_.energies().front().second;
     if (F) {
       auto fm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.force);
       F->resize(3 * n_);

@@ -2,6 +2,8 @@
 // The force effects a scene can ask for, as pipeline stages: each owns its
 // kernels and state, has a label, and is built only when the scene lists it.
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <utility>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,15 +16,28 @@
 
 namespace cntdem {
 
+// Where a force evaluation stands in the run.
+struct StepContext {
+  long step = 0;
+  double time = 0;       // ps, at the start of the step
+  double dt = 0;         // ps, the run's time step
+  double increment = 0;  // ps, the time over which the current velocities moved the system (0 at first)
+};
+
+// One force effect of the pipeline (its schema: src/effects/<name>_effect.cpp;
+// built by make_force_stage, run/force_stage_factory.hpp).
 template <class ExecSpace>
 class ForceStage {
  public:
   virtual ~ForceStage() = default;
-  virtual std::string label() const = 0;
-  // dt_increment: the time over which the current velocities moved the system
-  // (0 on the first evaluation).
-  virtual void compute(const SystemState<ExecSpace>& s, double dt_increment, KernelTimers& timers) = 0;
-  virtual double energy() const = 0;
+  virtual std::string label() const = 0;  // the effect's name
+  virtual void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) = 0;
+  // The energy terms of the last compute, by the schema's names ("bond" -> E_bond).
+  virtual std::vector<std::pair<std::string, double>> energies() const = 0;
+  // A run-time check after a checked step (throws with the reason), and what
+  // the effect adds to the run record (e.g. neighbour-list statistics).
+  virtual void check() const {}
+  virtual void record(nlohmann::json&) const {}
   // State the stage carries from step to step, for checkpoints (names are
   // prefixed by the stage); and what to redo once it has been restored.
   virtual void checkpoint_views(StateRegistry<ExecSpace>&) const {}
@@ -35,11 +50,12 @@ class BondStage final : public ForceStage<ExecSpace> {
   // mixed: the spring law in float ([precision] forces = "mixed")
   BondStage(const SystemState<ExecSpace>& s, bool mixed) : bonds_(s, mixed) {}
   std::string label() const override { return "bonds"; }
-  void compute(const SystemState<ExecSpace>& s, double dt, KernelTimers& timers) override {
-    timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, dt); });
+  // the incremental law integrates the relative motion over the increment
+  void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) override {
+    timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, step.increment); });
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
-  double energy() const override { return bonds_.energy(); }
+  std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
   // The bond memory Views: forces().for_each_state_view(visit).
   const BondForces<ExecSpace>& forces() const { return bonds_; }
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
@@ -67,7 +83,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
   VdwStage(const SystemState<ExecSpace>& s, const Scene& sc, const TubeParams& p, NeighborParams np)
       : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np) {}
   std::string label() const override { return "vdw"; }
-  void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
+  void compute(const SystemState<ExecSpace>& s, const StepContext&, KernelTimers& timers) override {
     bool rebuild = false;
     timers.time("vdw::displacement_check", [&] { rebuild = nlist_.needs_rebuild(s); });
     if (rebuild) {
@@ -76,8 +92,11 @@ class VdwStage final : public ForceStage<ExecSpace> {
     }
     pairs_->compute(s, nlist_, timers);
   }
-  double energy() const override { return pairs_->energy(); }
-  void check() const { pairs_->check(); }
+  std::vector<std::pair<std::string, double>> energies() const override { return {{"vdw", pairs_->energy()}}; }
+  void check() const override { pairs_->check(); }
+  void record(nlohmann::json& rec) const override {
+    rec["neighbor_list"] = {{"builds", nlist_.builds()}, {"pairs", nlist_.pairs()}, {"memory_bytes", nlist_.memory_bytes()}};
+  }
   // The candidate set and the rebuild schedule depend on where the list was
   // last built, so a restart rebuilds it at those positions (then puts the
   // current ones back): the continuation sees exactly the same list.

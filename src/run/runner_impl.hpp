@@ -115,16 +115,33 @@ struct RunOutputs {
   std::unique_ptr<io::ThermoLog> thermo;
 };
 
+// The energies are the pipeline's, each named by its effect's schema.
 inline nlohmann::json thermo_json(const Thermo& t) {
-  return {{"step", t.step},
-          {"time_ps", t.time},
-          {"bond_energy_eV", t.bond_energy},
-          {"vdw_energy_eV", t.vdw_energy},
-          {"kinetic_energy_eV", t.kinetic()},
-          {"total_energy_eV", t.total()},
-          {"max_residual_force_eV_per_A", t.obs.max_residual_force},
-          {"rms_residual_force_eV_per_A", t.obs.rms_residual_force},
-          {"max_residual_torque_eV", t.obs.max_residual_torque}};
+  nlohmann::json j = {{"step", t.step}, {"time_ps", t.time}};
+  for (const auto& [name, e] : t.energies) j[name + "_energy_eV"] = e;
+  j["kinetic_energy_eV"] = t.kinetic();
+  j["total_energy_eV"] = t.total();
+  j["max_residual_force_eV_per_A"] = t.obs.max_residual_force;
+  j["rms_residual_force_eV_per_A"] = t.obs.rms_residual_force;
+  j["max_residual_torque_eV"] = t.obs.max_residual_torque;
+  return j;
+}
+
+// thermo.log's value columns: time, the pipeline's energies, then the rest.
+inline std::vector<std::string> thermo_columns(const Thermo& t) {
+  std::vector<std::string> c{"time[ps]"};
+  for (const auto& [name, e] : t.energies) c.push_back("E_" + name + "[eV]");
+  for (const char* rest : {"E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]", "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"})
+    c.push_back(rest);
+  return c;
+}
+inline std::vector<double> thermo_values(const Thermo& t) {
+  std::vector<double> v{t.time};
+  for (const auto& [name, e] : t.energies) v.push_back(e);
+  for (double x : {t.obs.kinetic_translational, t.obs.kinetic_rotational, t.total(), t.obs.max_residual_force,
+                   t.obs.rms_residual_force, t.obs.max_residual_torque})
+    v.push_back(x);
+  return v;
 }
 
 // Tip response of tube 0 (clamped at one end, loaded at the last element in
@@ -318,10 +335,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     }
     if (scene.output.dump)
       out.dump = std::make_unique<io::LammpsDump>(out.folder->create_stream("trajectory.dump"), out.folder->file("trajectory.dump"), st);
-    out.thermo = std::make_unique<io::ThermoLog>(
-        out.folder->create_stream("thermo.log"), out.folder->file("thermo.log"),
-        std::vector<std::string>{"time[ps]", "E_bond[eV]", "E_vdw[eV]", "E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]",
-                                 "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"});
+    out.thermo = std::make_unique<io::ThermoLog>(out.folder->create_stream("thermo.log"), out.folder->file("thermo.log"),
+                                                 thermo_columns(sim.thermo_layout()));
     write_record();
   } catch (const std::exception& e) {
     // the record says why the run never started, in the room kept for it
@@ -355,18 +370,16 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     if (out.dump) out.dump->write_frame(fr);
   };
   auto record_thermo = [&](const Thermo& t) {
-    if (out.thermo)
-      out.thermo->write(t.step, {t.time, t.bond_energy, t.vdw_energy, t.obs.kinetic_translational,
-                                 t.obs.kinetic_rotational, t.total(), t.obs.max_residual_force,
-                                 t.obs.rms_residual_force, t.obs.max_residual_torque});
-    if (out.h5)
-      out.h5->write_observables(t.step, t.time,
-                                {{"bond_energy", t.bond_energy},
-                                 {"vdw_energy", t.vdw_energy},
-                                 {"kinetic_energy", t.kinetic()},
-                                 {"total_energy", t.total()},
-                                 {"max_residual_force", t.obs.max_residual_force}},
-                                {"eV", "eV", "eV", "eV", "eV Angstrom-1"});
+    if (out.thermo) out.thermo->write(t.step, thermo_values(t));
+    if (out.h5) {
+      std::vector<std::pair<std::string, double>> obs;
+      std::vector<std::string> units;
+      for (const auto& [name, e] : t.energies) obs.push_back({name + "_energy", e}), units.push_back("eV");
+      obs.push_back({"kinetic_energy", t.kinetic()}), units.push_back("eV");
+      obs.push_back({"total_energy", t.total()}), units.push_back("eV");
+      obs.push_back({"max_residual_force", t.obs.max_residual_force}), units.push_back("eV Angstrom-1");
+      out.h5->write_observables(t.step, t.time, obs, units);
+    }
   };
 
   auto last_print = clock::now() - std::chrono::hours(1);
@@ -378,10 +391,15 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     const double el = std::chrono::duration<double>(now - t_start).count();
     const double frac = static_cast<double>(t.step) / std::max(1L, total_steps);
     const double eta = frac > 0 ? el * (1 - frac) / frac : 0;
-    std::printf("[%-8s] step %9ld/%ld  t=%10.2f ps  E_bond=%12.5e  E_vdw=%12.5e  E_kin=%11.4e eV  Fmax=%9.3e eV/A  "
-                "elapsed %5.0fs  ETA<=%5.0fs\n",
-                stage.c_str(), t.step, total_steps, t.time, t.bond_energy, t.vdw_energy, t.kinetic(),
-                t.obs.max_residual_force, el, eta);
+    std::string energies;
+    char buf[64];
+    for (const auto& [name, e] : t.energies) {
+      std::snprintf(buf, sizeof buf, "  E_%s=%12.5e", name.c_str(), e);
+      energies += buf;
+    }
+    std::printf("[%-8s] step %9ld/%ld  t=%10.2f ps%s  E_kin=%11.4e eV  Fmax=%9.3e eV/A  elapsed %5.0fs  ETA<=%5.0fs\n",
+                stage.c_str(), t.step, total_steps, t.time, energies.c_str(), t.kinetic(), t.obs.max_residual_force, el,
+                eta);
     std::fflush(stdout);
   };
 
@@ -576,10 +594,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   for (const auto& [label, e] : sim.timers().entries())
     kernels[label] = {{"seconds", e.seconds}, {"calls", e.calls}, {"share", loop > 0 ? e.seconds / loop : 0.0}};
   rec["kernels"] = kernels;
-  if (sim.vdw())
-    rec["neighbor_list"] = {{"builds", sim.vdw()->neighbors().builds()},
-                            {"pairs", sim.vdw()->neighbors().pairs()},
-                            {"memory_bytes", sim.vdw()->neighbors().memory_bytes()}};
+  for (const auto* st : sim.force_stages()) st->record(rec);
   rec["final"] = thermo_json(last);
 
   const HostState hs = sim.download();

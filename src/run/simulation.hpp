@@ -26,6 +26,8 @@
 #include "observables.hpp"
 #include "io/checkpoint_file.hpp"
 #include "run/fault_injection.hpp"
+#include "effects/effect_catalog.hpp"
+#include "run/force_stage_factory.hpp"
 #include "run/force_stages.hpp"
 #include "run/kernel_timers.hpp"
 #include "run/precision_policy.hpp"
@@ -43,14 +45,24 @@ namespace cntdem {
 struct Thermo {
   long step = 0;
   double time = 0;  // ps
-  double bond_energy = 0, vdw_energy = 0;
+  std::vector<std::pair<std::string, double>> energies;  // the pipeline's energy terms, in its order ("bond", "vdw")
   Observables obs;
   double torque_scale = 0;  // 1/R: counts a residual torque M as a force M/R
   double kinetic() const { return obs.kinetic_translational + obs.kinetic_rotational; }
   // The stop criterion of relaxation stages: the largest unbalanced force or
   // torque (as force at the element radius) on a free element, eV/A.
   double residual() const { return std::max(obs.max_residual_force, obs.max_residual_torque * torque_scale); }
-  double potential() const { return bond_energy + vdw_energy; }
+  // A term of an effect not in the pipeline is 0.
+  double energy(const std::string& name) const {
+    for (const auto& [n, e] : energies)
+      if (n == name) return e;
+    return 0;
+  }
+  double potential() const {
+    double p = 0;
+    for (const auto& [n, e] : energies) p += e;
+    return p;
+  }
   double total() const { return kinetic() + potential(); }
 };
 
@@ -136,6 +148,18 @@ class Simulation {
     for (const auto& st : stages_)
       if (st->label() == "bonds") return st.get();
     return nullptr;
+  }
+  std::vector<const ForceStage<ExecSpace>*> force_stages() const {
+    std::vector<const ForceStage<ExecSpace>*> out;
+    for (const auto& st : stages_) out.push_back(st.get());
+    return out;
+  }
+  // The energy terms the pipeline reports, with zero values (for column headers before the first step).
+  Thermo thermo_layout() const {
+    Thermo t;
+    for (const auto& st : stages_)
+      for (const auto& e : st->energies()) t.energies.push_back({e.first, 0.0});
+    return t;
   }
   bool minimizing() const { return fire_active_; }
   const FireController& fire() const { return fire_; }
@@ -369,19 +393,14 @@ template <class ExecSpace>
 Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
       : scene_(scene), host_(host), dt_(choose_time_step(scene, host)) {
   upload();
-  const bool mixed = scene.precision.forces == "mixed";
-  if (scene.has("bonds") && s_.n_bonds > 0) {
-    if (scene.bonds.formulation == "total")
-      stages_.push_back(std::make_unique<TotalBondStage<ExecSpace>>(s_, mixed));
-    else
-      stages_.push_back(std::make_unique<BondStage<ExecSpace>>(s_, mixed));
-  }
   velocity_verlet_ = scene.time.integrator == "velocity_verlet";
-  if (scene.has("vdw")) {
-    const TubeParams& p = host.types.at(0);
-    auto v = std::make_unique<VdwStage<ExecSpace>>(s_, scene, p, vdw_neighbor_params(scene, p));
-    vdw_ = v.get();
-    stages_.push_back(std::move(v));
+  // the pipeline: the scene's force effects, in the catalog's order
+  for (const auto& effect : effect_catalog()) {
+    if (effect.point != EffectSchema::Point::Forces || !scene.has(effect.name)) continue;
+    auto st = make_force_stage(effect, s_, scene, host);
+    if (!st) continue;
+    if (auto* v = dynamic_cast<VdwStage<ExecSpace>*>(st.get())) vdw_ = v;
+    stages_.push_back(std::move(st));
   }
   set_damping(-1, -1);
   double rmin = 1e300, spacing = 1e300;
@@ -456,8 +475,9 @@ auto Simulation<ExecSpace>::compute_forces() -> void {
   if (forces_step_ == step_) return;
   forces_step_ = step_;
   timers_.time("clear_forces", [&] { clear_forces(s_); });
+  const StepContext ctx{step_, time_, dt_, last_move_dt_};
   for (auto& st : stages_) {
-    st->compute(s_, last_move_dt_, timers_);
+    st->compute(s_, ctx, timers_);
     after_effect(st->label());
   }
   if (stage_) {
@@ -519,10 +539,8 @@ auto Simulation<ExecSpace>::thermo() -> Thermo {
   Thermo t;
   t.step = step_;
   t.time = time_;
-  for (const auto& st : stages_) {
-    if (st->label() == "bonds") t.bond_energy = st->energy();
-    if (st->label() == "vdw") t.vdw_energy = st->energy();
-  }
+  for (const auto& st : stages_)
+    for (const auto& e : st->energies()) t.energies.push_back(e);
   t.obs = measure(s_);
   t.torque_scale = torque_scale_;
   return t;
@@ -537,7 +555,7 @@ auto Simulation<ExecSpace>::check_health() -> void {
                          "non-finite state at step " + std::to_string(step_) + ", element " + std::to_string(bad) +
                              " (tube " + std::to_string(host_.tube[bad]) + ", index " + std::to_string(host_.index[bad]) +
                              "); effects in the pipeline: " + join(pipeline()));
-  if (vdw_) vdw_->check();
+  for (const auto& st : stages_) st->check();
 }
 
 template <class ExecSpace>

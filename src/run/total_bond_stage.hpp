@@ -16,11 +16,11 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
   TotalBondStage(const SystemState<ExecSpace>& s, bool mixed) : bonds_(s, mixed) {}
   std::string label() const override { return "bonds"; }
   // Nothing is integrated: the increment time is not needed.
-  void compute(const SystemState<ExecSpace>& s, double, KernelTimers& timers) override {
+  void compute(const SystemState<ExecSpace>& s, const StepContext&, KernelTimers& timers) override {
     timers.time("bonds::parallel_bond_total", [&] { bonds_.compute(s); });
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
-  double energy() const override { return bonds_.energy(); }
+  std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
   // The reference-state Views: forces().for_each_state_view(visit).
   const BondForcesTotal<ExecSpace>& forces() const { return bonds_; }
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {

@@ -4,6 +4,7 @@
 // internal units (A, ps, eV, amu).
 #include <array>
 #include <cstdint>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -95,6 +96,15 @@ struct GeneratorSpec {
   double volume_fraction = 0;  // agglomerate: tube volume (pi r^2 T per element) / sphere volume
 };
 
+// The values of an effect's section as its schema defines them (src/effects/):
+// read generically for effects that keep no typed fields of their own here.
+struct EffectParams {
+  std::map<std::string, double> numbers;      // Number and Quantity keys, in internal units
+  std::map<std::string, std::string> choices; // Choice keys
+  double number(const std::string& key) const { return numbers.at(key); }
+  const std::string& choice(const std::string& key) const { return choices.at(key); }
+};
+
 struct Scene {
   std::string source;           // file path, or "<built-in>" name
   std::string text;             // the scene file text, stored in the outputs
@@ -144,6 +154,8 @@ struct Scene {
   BoxSpec box;
   GeneratorSpec generator;
   std::vector<std::string> overrides;  // --set key=value, in order, as given
+  // Sections of effects read by their schema (every key present, defaults filled in).
+  std::map<std::string, EffectParams> effect_params;
 
   bool has(const std::string& effect) const { return effects.count(effect) > 0; }
   int tube_index(const std::string& name) const;

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "params/constants.hpp"
+#include "effects/effect_catalog.hpp"
 #include "params/tube_params.hpp"
 #include "scene/model_presets.hpp"
 #include "scene/quantity.hpp"
@@ -201,6 +202,25 @@ class Reader {
     return out;
   }
 
+  // A key read by its effect's schema (src/effects/): its allowed values,
+  // range and unit live there, once.
+  std::string choice(const KeySchema& k, const std::string& def) { return str(k.name, def, k.choices); }
+  double value(const KeySchema& k, double def) {
+    return k.kind == KeySchema::Kind::Quantity ? quantity(k.name, k.dimension, def, k.lo, k.hi, k.unit)
+                                               : number(k.name, def, k.lo, k.hi);
+  }
+
+  // The effect that owns a key of an effect section must be listed: a key
+  // the scene would silently ignore is refused. `section` names the table.
+  void require_owners(const std::string& section, const Scene& sc) const {
+    for (const auto& [k, v] : t_) {
+      const std::string key(k.str());
+      for (const auto& e : effect_catalog())
+        if (e.section == section && e.key(key) && !sc.has(e.name))
+          fail(key, "given but effect \"" + e.name + "\" is not in scene.effects");
+    }
+  }
+
   // Refuses keys that were never asked for.
   void finish() const {
     for (const auto& [k, v] : t_) {
@@ -221,7 +241,6 @@ class Reader {
   std::set<std::string> seen_;
 };
 
-const std::vector<std::string> kEffects{"bonds", "vdw", "local_damping", "viscous_damping"};
 
 // The tube type: a preset, or wall chiralities with cells per element.
 // `default_preset` applies when neither 'preset' nor 'walls' is given.
@@ -345,12 +364,9 @@ ActionSpec read_action(Reader& r, const Scene& sc) {
 // A [damping] table (the scene's or a stage's); values left out keep the
 // defaults passed in. Damping of an effect the scene does not list is refused.
 void read_damping(Reader& r, const Scene& sc, double& local_alpha, double& viscous_rate) {
-  if (r.has("local_alpha") && !sc.has("local_damping"))
-    r.fail("local_alpha", "given but effect \"local_damping\" is not in scene.effects");
-  if (r.has("viscous_rate") && !sc.has("viscous_damping"))
-    r.fail("viscous_rate", "given but effect \"viscous_damping\" is not in scene.effects");
-  local_alpha = r.number("local_alpha", local_alpha, 0.0, 0.99);
-  viscous_rate = r.quantity("viscous_rate", Dimension::Rate, viscous_rate, 0, 1e3, "1/ps");
+  r.require_owners("damping", sc);
+  local_alpha = r.value(*find_effect("local_damping")->key("local_alpha"), local_alpha);
+  viscous_rate = r.value(*find_effect("viscous_damping")->key("viscous_rate"), viscous_rate);
   r.finish();
 }
 
@@ -413,12 +429,13 @@ void read_stages(Reader& root, Scene& sc) {
 // The accuracy knobs of the vdW model (docs/vdw_pair_rules.md).
 // Their defaults are the [model] preset's (read_model), set before this runs.
 void read_vdw_accuracy(Reader& r, Scene& sc) {
-  sc.vdw.rule = r.str("rule", sc.vdw.rule, {"nearest", "multi"});
-  sc.vdw.energy = r.str("energy", sc.vdw.energy, {"eq1", "eq2"});
-  sc.vdw.cutoff = r.str("cutoff", sc.vdw.cutoff, {"hard", "tapered"});
+  const EffectSchema& e = *find_effect("vdw");
+  sc.vdw.rule = r.choice(*e.key("rule"), sc.vdw.rule);
+  sc.vdw.energy = r.choice(*e.key("energy"), sc.vdw.energy);
+  sc.vdw.cutoff = r.choice(*e.key("cutoff"), sc.vdw.cutoff);
   if (r.has("taper_width") && sc.vdw.cutoff != "tapered") r.fail("taper_width", "given but cutoff is not \"tapered\"");
   // upper end checked against the tube when the model is built (below cutoff - L0)
-  sc.vdw.taper_width = r.quantity("taper_width", Dimension::Length, 0, 0.1, 1000, "A");
+  sc.vdw.taper_width = r.value(*e.key("taper_width"), 0);
 }
 
 // [model] preset: the accuracy knobs' defaults (src/scene/model_presets.hpp);
@@ -891,9 +908,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     sc.name = r.str("name", "scene");
     sc.description = r.str("description", "");
     for (const auto& e : r.strings("effects")) {
-      bool ok = false;
-      for (const auto& k : kEffects) ok = ok || k == e;
-      if (!ok) r.fail("effects", "unknown effect \"" + e + "\" (known: bonds, vdw, local_damping, viscous_damping)");
+      if (!find_effect(e)) r.fail("effects", "unknown effect \"" + e + "\" (known: " + effect_names() + "; see cntdem effects)");
       sc.effects.insert(e);
     }
     sc.analysis = r.str("analysis", "none", {"none", "ring", "tube_pair", "beam", "vibration"});
@@ -909,34 +924,57 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   read_groups(root, sc);
 
   // Sections of effects that are not listed are refused rather than ignored.
-  auto section = [&](const char* key, const char* effect) -> const toml::table* {
+  // An effect's section needs the effect (one of them, for a shared section).
+  auto section = [&](const char* key) -> const toml::table* {
     const toml::table* t = root.table(key);
-    if (t && effect && !sc.has(effect))
-      root.fail(key, std::string("section given but effect \"") + effect + "\" is not in scene.effects");
+    if (!t) return t;
+    int owners = 0;
+    bool listed = false;
+    for (const auto& e : effect_catalog())
+      if (e.section == key) ++owners, listed = listed || sc.has(e.name);
+    if (owners == 1 && !listed) {
+      for (const auto& e : effect_catalog())
+        if (e.section == key) root.fail(key, "section given but effect \"" + e.name + "\" is not in scene.effects");
+    }
+    if (owners > 1) Reader(*t, source, key).require_owners(key, sc);  // shared: each key names its own effect
     return t;
   };
-  if (const toml::table* t = section("bonds", "bonds")) {
+  if (const toml::table* t = section("bonds")) {
     Reader r(*t, source, "bonds");
-    sc.bonds.formulation = r.str("formulation", "incremental", {"incremental", "total"});
+    sc.bonds.formulation = r.choice(*find_effect("bonds")->key("formulation"), "incremental");
     r.finish();
   }
-  if (const toml::table* t = section("vdw", "vdw")) {
+  if (const toml::table* t = section("vdw")) {
     Reader r(*t, source, "vdw");
+    const EffectSchema& e = *find_effect("vdw");
     read_vdw_accuracy(r, sc);
-    sc.vdw.skin = r.quantity("skin", Dimension::Length, sc.vdw.skin, 0.1, 1000, "A");
-    sc.vdw.exclusion = r.quantity("exclusion", Dimension::Length, 0, 0, 1e6, "A");
-    sc.vdw.core_switch_D = r.number("core_switch_D", sc.vdw.core_switch_D, 0.05, 0.34);
+    sc.vdw.skin = r.value(*e.key("skin"), sc.vdw.skin);
+    sc.vdw.exclusion = r.value(*e.key("exclusion"), 0);
+    sc.vdw.core_switch_D = r.value(*e.key("core_switch_D"), sc.vdw.core_switch_D);
     r.finish();
   }
-  if (const toml::table* t = section("precision", nullptr)) {
+  // Effects whose sections their schema alone describes.
+  for (const auto& e : effect_catalog()) {
+    if (!e.read_by_schema || !sc.has(e.name)) continue;
+    EffectParams& p = sc.effect_params[e.name];
+    const toml::table* t = e.section.empty() ? nullptr : section(e.section.c_str());
+    const toml::table empty;
+    Reader r(t ? *t : empty, source, e.section);
+    for (const auto& k : e.keys) {
+      if (k.kind == KeySchema::Kind::Choice) p.choices[k.name] = r.choice(k, k.default_text);
+      else p.numbers[k.name] = r.value(k, k.default_value);
+    }
+    r.finish();
+  }
+  if (const toml::table* t = section("precision")) {
     Reader r(*t, source, "precision");
     read_precision(r, sc);
   }
-  if (const toml::table* t = section("damping", nullptr)) {
+  if (const toml::table* t = section("damping")) {
     Reader r(*t, source, "damping");
     read_damping(r, sc, sc.damping.local_alpha, sc.damping.viscous_rate);
   }
-  if (const toml::table* t = section("time", nullptr)) {
+  if (const toml::table* t = section("time")) {
     Reader r(*t, source, "time");
     if (r.has("dt") && r.has("safety")) r.fail("dt", "give either 'dt' or 'safety', not both");
     sc.time.dt = r.quantity("dt", Dimension::Time, 0, 1e-9, 10, "ps");
@@ -947,7 +985,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     r.finish();
   }
   read_stages(root, sc);
-  if (const toml::table* t = section("output", nullptr)) {
+  if (const toml::table* t = section("output")) {
     Reader r(*t, source, "output");
     sc.output.frame_every = r.integer("frame_every", 0, 0, 10000000000L);
     sc.output.thermo_every = r.integer("thermo_every", 0, 0, 10000000000L);

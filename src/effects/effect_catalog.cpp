@@ -1,0 +1,105 @@
+#include "effects/effect_catalog.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace cntdem {
+namespace {
+
+// The registry: one line per effect, whose src/effects/<name>_effect.cpp
+// defines <name>_effect_schema().
+#define CNTDEM_EFFECTS(X) X(bonds) X(vdw) X(local_damping) X(viscous_damping)
+
+#define CNTDEM_DECLARE_EFFECT(name) EffectSchema name##_effect_schema();
+}  // namespace
+CNTDEM_EFFECTS(CNTDEM_DECLARE_EFFECT)
+namespace {
+
+std::vector<EffectSchema> build_catalog() {
+#define CNTDEM_LIST_EFFECT(name) name##_effect_schema(),
+  std::vector<EffectSchema> all{CNTDEM_EFFECTS(CNTDEM_LIST_EFFECT)};
+  for (std::size_t i = 0; i < all.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (all[i].name == all[j].name) throw std::logic_error("effect '" + all[i].name + "' registered twice");
+  // force effects in their order, then the fused ones by name
+  std::stable_sort(all.begin(), all.end(), [](const EffectSchema& a, const EffectSchema& b) {
+    if (a.point != b.point) return a.point == EffectSchema::Point::Forces;
+    return a.point == EffectSchema::Point::Forces ? a.order < b.order : a.name < b.name;
+  });
+  return all;
+}
+
+const std::vector<EffectSchema>& catalog() {
+  static const std::vector<EffectSchema> all = build_catalog();
+  return all;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string KeySchema::type_text() const {
+  switch (kind) {
+    case Kind::Choice: {
+      std::string s = "one of: ";
+      for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
+      return s;
+    }
+    case Kind::Number: return "number in [" + number_text(lo) + ", " + number_text(hi) + "]";
+    case Kind::Quantity:
+      return std::string(dimension_name(dimension)) + " in [" + number_text(lo) + ", " + number_text(hi) + "] " + unit +
+             " (units: " + allowed_units(dimension) + ")";
+  }
+  return "";
+}
+
+const std::vector<EffectSchema>& effect_catalog() { return catalog(); }
+
+const EffectSchema* find_effect(const std::string& name) {
+  for (const auto& e : catalog())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+std::string effect_names() {
+  std::string s;
+  for (const auto& e : catalog()) s += (s.empty() ? "" : ", ") + e.name;
+  return s;
+}
+
+std::string describe_effects() {
+  std::ostringstream o;
+  o << "Effects a scene can list in [scene] effects; only the listed ones run.\n";
+  for (const auto& e : catalog()) {
+    o << "\n" << e.name << " - " << e.description << "\n";
+    o << "  runs:     "
+      << (e.point == EffectSchema::Point::Forces ? "in the force evaluation of each step"
+                                                  : "inside the integration kernels (fused with the position update)")
+      << "\n";
+    if (!e.energies.empty()) {
+      o << "  energies:";
+      for (const auto& en : e.energies) o << " E_" << en << " [eV] (thermo.log; H5MD observables/" << en << "_energy)";
+      o << "\n";
+    }
+    if (!e.state.empty()) o << "  state:    " << e.state << " (checkpointed)\n";
+    if (!e.needs.empty()) o << "  needs:    " << e.needs << "\n";
+    if (e.section.empty() || e.keys.empty()) {
+      o << "  keys:     none\n";
+      continue;
+    }
+    o << "  section:  [" << e.section << "]\n";
+    for (const auto& k : e.keys) {
+      o << "    " << k.name << ": " << k.type_text() << "; default " << k.default_text << "\n";
+      if (!k.help.empty()) o << "      " << k.help << "\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace cntdem

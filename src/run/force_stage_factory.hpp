@@ -1,0 +1,32 @@
+#pragma once
+// The force stage of an effect: one line per force effect of the catalog
+// (src/effects/effect_catalog.cpp). The stage order is the catalog's.
+#include <memory>
+#include <stdexcept>
+
+#include "build/host_system.hpp"
+#include "effects/effect_schema.hpp"
+#include "run/force_stages.hpp"
+#include "run/total_bond_stage.hpp"
+#include "scene/scene.hpp"
+
+namespace cntdem {
+
+// Null when the effect has nothing to act on (bonds in a system of single elements).
+template <class ExecSpace>
+std::unique_ptr<ForceStage<ExecSpace>> make_force_stage(const EffectSchema& effect, const SystemState<ExecSpace>& s,
+                                                        const Scene& scene, const HostSystem& host) {
+  const bool mixed = scene.precision.forces == "mixed";  // the laws in float
+  if (effect.name == "bonds") {
+    if (s.n_bonds == 0) return nullptr;
+    if (scene.bonds.formulation == "total") return std::make_unique<TotalBondStage<ExecSpace>>(s, mixed);
+    return std::make_unique<BondStage<ExecSpace>>(s, mixed);
+  }
+  if (effect.name == "vdw") {
+    const TubeParams& p = host.types.at(0);
+    return std::make_unique<VdwStage<ExecSpace>>(s, scene, p, vdw_neighbor_params(scene, p));
+  }
+  throw std::logic_error("effect '" + effect.name + "' runs in the force evaluation but has no force stage");
+}
+
+}  // namespace cntdem
