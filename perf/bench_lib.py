@@ -59,10 +59,15 @@ def gpu_name():
 QUIET_OUTPUT = ["output.h5md=false", "output.lammps_dump=false", "output.plots=false", "output.checkpoint=false"]
 
 
-def run(bin_path, scene, out_dir, backend, threads=None, overrides=(), timeout=3600):
-    """Runs one scene; returns its run record (dict) plus 'process_wall_s'."""
+def run(bin_path, scene, out_dir, backend, threads=None, overrides=(), timeout=3600, profile=True):
+    """Runs one scene; returns its run record (dict) plus 'process_wall_s'.
+    profile: per-kernel times in the record (each kernel group fenced), which
+    the benchmark tables' kernel shares need; element_steps_per_s is the step
+    loop's either way."""
     os.makedirs(out_dir, exist_ok=True)
     cmd = [bin_path, "run"] + ([scene] if scene else []) + ["--backend", backend, "--out", out_dir, "--quiet", "--no-plots", "--overwrite"]
+    if profile:
+        cmd.append("--profile")
     if threads:
         cmd += ["--threads", str(threads)]
     for o in overrides:

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "effects/effect_catalog.hpp"
 #include "io/checkpoint_file.hpp"
 #include "params/fig3.hpp"
@@ -71,6 +71,8 @@ const char* kRunUsage =
     "  --no-plots     skip the PNG pictures (tools/plot_run.py, run by /usr/bin/python3\n"
     "                 or python3 from PATH; if it fails, a warning, and the run still\n"
     "                 succeeds)\n"
+    "  --profile      per-kernel times in run.json (\"kernels\"); fences every kernel\n"
+    "                 group, which slows GPU runs (also [output] profile = true)\n"
     "  --set K=V      override a scene value before validation (repeatable), e.g.\n"
     "                 --set generator.elements=1000000  --set stage[0].steps=200\n"
     "                 --set output.h5md=false  --set 'vdw.skin=\"5 A\"' (a value that\n"
@@ -181,6 +183,7 @@ int cmd_run(const std::vector<std::string>& args) {
       opts.checkpoint_every = n;
     } else if (a == "--quiet") opts.quiet = true;
     else if (a == "--no-plots") opts.plots = false;
+    else if (a == "--profile") opts.profile = true;
     else if (a == "--set") overrides.push_back(value());
     else if (a.empty()) usage_error("the scene file name is empty", kRunUsage);
     else if (a[0] == '-') usage_error("unknown option " + a, kRunUsage);

@@ -15,6 +15,7 @@ TYPED_TEST(Pipeline, BondsOnlySceneNeverBuildsACellList) {
   const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(50, "\"bonds\"", "[[stage]]\nsteps = 10\n"), "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
+  sim.set_profiling(true);  // per-kernel records, which name what ran
   cntdem::testing::run_stages(sim);
   EXPECT_EQ(sim.pipeline(), std::vector<std::string>{"bonds"});
   EXPECT_EQ(sim.vdw(), nullptr);
@@ -31,10 +32,27 @@ TYPED_TEST(Pipeline, VdwSceneBuildsNeighborsAndDampingRunsItsKernel) {
       cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"), "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
+  sim.set_profiling(true);
   cntdem::testing::run_stages(sim);
   EXPECT_EQ(sim.pipeline(), (std::vector<std::string>{"bonds", "vdw"}));
   EXPECT_TRUE(sim.timers().ran("vdw::neighbor_build"));
   EXPECT_EQ(sim.vdw()->neighbors().builds(), 1);  // nothing moved: built once
   EXPECT_TRUE(sim.timers().ran("integrate::leapfrog_damped"));
   EXPECT_FALSE(sim.timers().ran("integrate::leapfrog"));
+}
+
+// Without a profile nothing is timed per kernel (no fence, no clock): the
+// per-kernel table stays empty and the run's results are the same bits.
+TYPED_TEST(Pipeline, NoProfileMeansNoPerKernelTimingAndTheSameResults) {
+  const Scene sc = parse_paper_scene(
+      cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"), "test");
+  const HostSystem h = build_system(sc);
+  Simulation<TypeParam> plain(sc, h), profiled(sc, h);
+  profiled.set_profiling(true);
+  cntdem::testing::run_stages(plain);
+  cntdem::testing::run_stages(profiled);
+  EXPECT_TRUE(plain.timers().entries().empty());
+  EXPECT_FALSE(profiled.timers().entries().empty());
+  EXPECT_EQ(plain.download().x, profiled.download().x);
+  EXPECT_EQ(plain.thermo().total(), profiled.thermo().total());
 }

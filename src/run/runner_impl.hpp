@@ -431,6 +431,19 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   };
   InterruptScope interrupts;  // SIGINT/SIGTERM/SIGHUP end the loop after the current step
   int stop_signal = 0;
+  // The loop's time without its outputs: each output begins with a fence,
+  // so the kernels launched before it are charged to the loop; nothing is
+  // fenced per kernel unless a profile is asked for.
+  double output_seconds = 0;
+  auto outputs = [&](auto&& f) {
+    Kokkos::fence();
+    const auto t0 = clock::now();
+    f();
+    output_seconds += std::chrono::duration<double>(clock::now() - t0).count();
+  };
+  sim.set_profiling(opts.profile || scene.output.profile);
+  const auto t_loop = clock::now();
+  double loop_seconds = 0;
   try {
     for (std::size_t si = ck ? ck->stage_index : 0; si < scene.stages.size() && !stop_signal; ++si) {
       const StageSpec& st = scene.stages[si];
@@ -463,18 +476,20 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         }
         physics([&] { sim.compute_forces(); });
         // a frame at every stage start (and restart) too, so pictures can show each stage's state
-        if (step % frame_every == 0 || k == k0) write_frame();
+        if (step % frame_every == 0 || k == k0) outputs([&] { write_frame(); });
         if (health) {
           physics([&] { sim.check_health(); });
           sim.snapshot_passed();
           if (sim.good_step() == step) good_mark = pending_mark;
-          if (checkpoint_due && sim.good_step() == step) save_checkpoint(sim.good_checkpoint(), good_mark);
+          if (checkpoint_due && sim.good_step() == step) outputs([&] { save_checkpoint(sim.good_checkpoint(), good_mark); });
         }
         if (regular) {
-          last = sim.thermo();
-          if (step % thermo_every == 0 || k == 0 || signal) record_thermo(last);
-          progress(last, st.name, k == 0 || signal);
-          if (tip_series && &st == &scene.stages.back()) tip_series->add(sim.time(), sim.download().x);
+          outputs([&] {
+            last = sim.thermo();
+            if (step % thermo_every == 0 || k == 0 || signal) record_thermo(last);
+            progress(last, st.name, k == 0 || signal);
+            if (tip_series && &st == &scene.stages.back()) tip_series->add(sim.time(), sim.download().x);
+          });
           if (st.until_max_force > 0 && k >= st.min_steps && last.residual() < st.until_max_force &&
               last.obs.free_elements > 0) {
             why = "until_max_force";
@@ -482,7 +497,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
           }
         }
         if (signal) {
-          if (step % frame_every != 0 && k != k0) write_frame();  // the state the checkpoint holds
+          if (step % frame_every != 0 && k != k0) outputs([&] { write_frame(); });  // the state the checkpoint holds
           stop_signal = signal;
           why = "interrupted (" + InterruptScope::name(signal) + ")";
           break;
@@ -506,6 +521,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       record_thermo(last);
       write_frame();
     }
+    Kokkos::fence();
+    loop_seconds = std::chrono::duration<double>(clock::now() - t_loop).count() - output_seconds;
     progress(last, stop_signal ? "stopped" : "done", true);
     if (out.xdmf) out.xdmf->flush();
     if (out.h5) out.h5->close();
@@ -585,15 +602,24 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["steps"] = sim.step_count();
   rec["simulated_time_ps"] = sim.time();
   rec["wall_time_s"] = wall;
-  const double loop = sim.timers().total();
-  rec["kernel_time_s"] = loop;
+  // loop_time_s: the step loop without its outputs (and without the final
+  // state's forces); a profile fences every kernel group, which slows it.
+  rec["loop_time_s"] = loop_seconds;
+  rec["output_time_s"] = output_seconds;
+  rec["profiled"] = sim.timers().profiling();
   const long steps_here = sim.step_count() - (ck ? ck->step : 0);  // a restarted run times only its own steps
   rec["steps_this_run"] = steps_here;
-  rec["element_steps_per_s"] = loop > 0 ? static_cast<double>(host.n) * steps_here / loop : 0.0;
-  nlohmann::json kernels = nlohmann::json::object();
-  for (const auto& [label, e] : sim.timers().entries())
-    kernels[label] = {{"seconds", e.seconds}, {"calls", e.calls}, {"share", loop > 0 ? e.seconds / loop : 0.0}};
-  rec["kernels"] = kernels;
+  rec["element_steps_per_s"] = loop_seconds > 0 ? static_cast<double>(host.n) * steps_here / loop_seconds : 0.0;
+  if (sim.timers().profiling()) {
+    const double kernel = sim.timers().total();
+    rec["kernel_time_s"] = kernel;
+    nlohmann::json kernels = nlohmann::json::object();
+    for (const auto& [label, e] : sim.timers().entries())
+      kernels[label] = {{"seconds", e.seconds}, {"calls", e.calls}, {"share", kernel > 0 ? e.seconds / kernel : 0.0}};
+    rec["kernels"] = kernels;
+  } else {
+    rec["kernel_time_s"] = loop_seconds;  // the same measure, for records that read this key
+  }
   for (const auto* st : sim.force_stages()) st->record(rec);
   rec["final"] = thermo_json(last);
 

@@ -83,7 +83,7 @@ struct BoxSpec {
   bool any_periodic() const { return periodic[0] || periodic[1] || periodic[2]; }
 };
 
-// [generator]: tubes made by a seeded generator (src/build/generators.cpp)
+// [generator]: tubes made by a seeded generator (src/system/generators.cpp)
 // instead of [[tube]] entries; it also sets the box.
 struct GeneratorSpec {
   std::string type;            // film | bundle | agglomerate; empty = no generator
@@ -149,6 +149,7 @@ struct Scene {
     bool checkpoint = true;      // checkpoint.h5: periodically and on failure
     long checkpoint_every = 0;   // steps; 0 = about 10 over the run
     long check_every = 0;        // steps between health checks (NaN trap, guard, stop criteria); 0 = min(thermo_every, 100)
+    bool profile = false;        // per-kernel times in run.json (fences each kernel group)
   } output;
   std::string analysis = "none"; // ring | tube_pair | beam | vibration | none
   BoxSpec box;

@@ -756,7 +756,7 @@ std::vector<double> check_tube_parameters(const Scene& sc) {
     const std::string key = base + "." + (t.preset.empty() ? "walls" : "preset");
     TubeParams p;
     try {
-      // the parameters the run builds (src/build/system_builder.cpp), cells included
+      // the parameters the run builds (src/system/system_builder.cpp), cells included
       p = t.preset.empty() ? tube_from_walls(t.walls, t.cells_per_element, ModuliSource::ShellTheory)
                            : tube_preset(t.preset, t.cells_per_element);
     } catch (const std::invalid_argument& e) {
@@ -997,6 +997,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (!sc.output.checkpoint && sc.output.checkpoint_every > 0)
       r.fail("checkpoint_every", "given but checkpoint = false");
     sc.output.check_every = r.integer("check_every", 0, 0, 10000000000L);
+    sc.output.profile = r.boolean("profile", false);
     r.finish();
   }
   root.finish();
