@@ -84,8 +84,8 @@ target_compile_options(cntdem_scene PRIVATE -Wall -Wextra)
 
 # --- builders, analysis, pipeline and the per-backend run loops --------------
 add_library(cntdem_core STATIC
-  src/build/system_builder.cpp
-  src/build/generators.cpp
+  src/system/system_builder.cpp
+  src/system/generators.cpp
   src/analysis/ring_analysis.cpp
   src/analysis/vdw_probe.cpp
   src/analysis/vibration_analysis.cpp

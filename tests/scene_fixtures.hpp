@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "run/simulation.hpp"
 #include "scene/scene.hpp"
 

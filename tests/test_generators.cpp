@@ -1,4 +1,4 @@
-// The system generators (src/build/generators.cpp): a seed fixes the system
+// The system generators (src/system/generators.cpp): a seed fixes the system
 // bit for bit; the element count is within the stated tolerance of the
 // request; every element lies in the box; bonded elements are T apart (at the
 // minimum image); and each generator's no-overlap invariant holds: film --
@@ -12,7 +12,7 @@
 #include <map>
 
 #include "paper_scene.hpp"
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "scene/scene.hpp"
 #include "vdw_law.hpp"
 

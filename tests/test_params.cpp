@@ -11,7 +11,7 @@
 #include <string>
 
 #include "paper_scene.hpp"
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "params/chirality.hpp"
 #include "params/constants.hpp"
 #include "params/fig3.hpp"

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <future>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "run/runner_impl.hpp"
 #include "run/subprocess.hpp"
 #include "scene/scene.hpp"

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "run/kernel_timers.hpp"
-#include "run/force_stages.hpp"
+#include "run/vdw_stage.hpp"
 #include "scene/scene.hpp"
 #include "system_state.hpp"
 

@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "analysis/vibration_analysis.hpp"
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 
 namespace cntdem {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <string>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "periodic_box.hpp"
 #include "scene/scene.hpp"
 

@@ -4,10 +4,12 @@
 #include <memory>
 #include <stdexcept>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "effects/effect_schema.hpp"
-#include "run/force_stages.hpp"
+#include "run/bond_stage.hpp"
+#include "run/force_stage.hpp"
 #include "run/total_bond_stage.hpp"
+#include "run/vdw_stage.hpp"
 #include "scene/scene.hpp"
 
 namespace cntdem {

@@ -30,7 +30,7 @@
 #include <cstdio>
 #include <string>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "force_precision.hpp"
 #include "scene/scene.hpp"
 

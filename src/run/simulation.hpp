@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bend_loop_drive.hpp"
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 #include "run/box_setup.hpp"
 #include "run/checkpoint_rules.hpp"
 #include "fire.hpp"
@@ -28,7 +28,7 @@
 #include "run/fault_injection.hpp"
 #include "effects/effect_catalog.hpp"
 #include "run/force_stage_factory.hpp"
-#include "run/force_stages.hpp"
+#include "run/force_stage.hpp"
 #include "run/kernel_timers.hpp"
 #include "run/precision_policy.hpp"
 #include "run/state_registry.hpp"
@@ -140,6 +140,8 @@ class Simulation {
   double time() const { return time_; }
   const S& state() const { return s_; }
   const KernelTimers& timers() const { return timers_; }
+  // Per-kernel times (each kernel group fenced); off by default.
+  void set_profiling(bool on) { timers_.set_profiling(on); }
   const Scene& scene() const { return scene_; }
   const HostSystem& host() const { return host_; }
   const VdwStage<ExecSpace>* vdw() const { return vdw_; }

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "bond_forces_total.hpp"
-#include "run/force_stages.hpp"
+#include "run/force_stage.hpp"
 
 namespace cntdem {
 

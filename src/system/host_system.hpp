@@ -45,7 +45,7 @@ struct HostSystem {
 // Straight tubes as the scene describes them (or its generator makes them),
 // bonded along each chain.
 HostSystem build_system(const Scene& scene);
-// The generator's tubes (src/build/generators.cpp); scene.generator.type set.
+// The generator's tubes (src/system/generators.cpp); scene.generator.type set.
 HostSystem generate_system(const Scene& scene);
 // The parameters of a tube spec (preset or walls).
 TubeParams tube_params_for(const TubeSpec& t);

@@ -33,7 +33,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 
 namespace cntdem {
 namespace {

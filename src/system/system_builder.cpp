@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <stdexcept>
 
-#include "build/host_system.hpp"
+#include "system/host_system.hpp"
 
 namespace cntdem {
 

@@ -1,0 +1,45 @@
+#pragma once
+// The interface of a force effect in the pipeline: each stage owns its
+// kernels and state, has a label, and is built only when the scene lists it.
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <utility>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "system_state.hpp"
+#include "run/kernel_timers.hpp"
+#include "run/state_registry.hpp"
+
+namespace cntdem {
+
+// Where a force evaluation stands in the run.
+struct StepContext {
+  long step = 0;
+  double time = 0;       // ps, at the start of the step
+  double dt = 0;         // ps, the run's time step
+  double increment = 0;  // ps, the time over which the current velocities moved the system (0 at first)
+};
+
+// One force effect of the pipeline (its schema: src/effects/<name>_effect.cpp;
+// built by make_force_stage, run/force_stage_factory.hpp).
+template <class ExecSpace>
+class ForceStage {
+ public:
+  virtual ~ForceStage() = default;
+  virtual std::string label() const = 0;  // the effect's name
+  virtual void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) = 0;
+  // The energy terms of the last compute, by the schema's names ("bond" -> E_bond).
+  virtual std::vector<std::pair<std::string, double>> energies() const = 0;
+  // A run-time check after a checked step (throws with the reason), and what
+  // the effect adds to the run record (e.g. neighbour-list statistics).
+  virtual void check() const {}
+  virtual void record(nlohmann::json&) const {}
+  // State the stage carries from step to step, for checkpoints (names are
+  // prefixed by the stage); and what to redo once it has been restored.
+  virtual void checkpoint_views(StateRegistry<ExecSpace>&) const {}
+  virtual void after_restore(const SystemState<ExecSpace>&) {}
+};
+
+}  // namespace cntdem
