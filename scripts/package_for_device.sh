@@ -68,5 +68,5 @@ date -u +%Y-%m-%dT%H:%M:%SZ > "$stage/manifest/packaged"
 mkdir -p "$dest"
 rm -f "$dest/cntdem-cuda.tar.xz"
 tar -C "$stage" -cJf "$dest/cntdem-cuda.tar.xz" tree lib manifest
-cp "$root/perf/device/run_on_device.sh" "$root/perf/device/perf_on_device.sh" "$dest/"
+cp "$root/perf/device/run_on_device.sh" "$root/perf/device/perf_on_device.sh" "$root/perf/device/fences_on_device.sh" "$dest/"
 echo "packaged $(du -sh "$dest" | cut -f1) into $dest (source $src, build $rel, $(cat "$stage/manifest/git"))"
