@@ -18,6 +18,7 @@
 // guard freezes an element whose velocities leave the physical range.
 #include <cmath>
 
+#include "kick_drift.hpp"
 #include "stability_guard.hpp"
 #include "system_state.hpp"
 #include "units.hpp"
@@ -143,8 +144,8 @@ class FireController {
 template <class ExecSpace>
 void fire_step(const SystemState<ExecSpace>& s, const FireController::Decision& dec,
                const StabilityGuard<ExecSpace>& guard) {
-  auto x = s.x, v = s.v, w = s.omega, f = s.force, t = s.torque;
-  auto q = s.q;
+  const SystemState<ExecSpace> st = s;
+  auto v = s.v, w = s.omega, f = s.force, t = s.torque;
   auto mass = s.mass, inertia = s.inertia;
   auto mask = s.dof_mask;
   const double dt = dec.dt, keep = dec.stop ? 0.0 : dec.keep, mix_v = dec.mix_v, mix_w = dec.mix_w;
@@ -159,10 +160,7 @@ void fire_step(const SystemState<ExecSpace>& s, const FireController::Decision& 
           if (!(m & (8 << c))) w(i, c) = keep * w(i, c) + mix_w * t(i, c) + ai * t(i, c);
         }
         if (g.trips(i, m, v, w)) return;
-        for (int c = 0; c < 3; ++c) x(i, c) += dt * v(i, c);
-        const Quat<double> dq = quat_from_rotation_vector(Vec3<double>{w(i, 0), w(i, 1), w(i, 2)} * dt);
-        const Quat<double> qn = normalized(dq * Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)});
-        q(i, 0) = qn.w; q(i, 1) = qn.x; q(i, 2) = qn.y; q(i, 3) = qn.z;
+        drift(i, dt, st);
       });
 }
 
