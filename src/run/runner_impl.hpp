@@ -21,22 +21,13 @@
 #include "run/device_info.hpp"
 #include "run/interrupt.hpp"
 #include "run/run_environment.hpp"
+#include "run/run_writers.hpp"
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
 
 namespace cntdem {
 
 namespace fs = std::filesystem;
-
-// The files a run writes into its output folder (temporary ones included).
-inline const std::vector<std::string>& run_output_files() {
-  static const std::vector<std::string> files{
-      "run.json",        "run.json.tmp",        "scene.toml",      "scene.toml.tmp", "kokkos_configuration.txt",
-      "kokkos_configuration.txt.tmp",           "trajectory.h5",   "trajectory.xdmf", "trajectory.xdmf.tmp",
-      "trajectory.dump", "thermo.log",          "checkpoint.h5",   "checkpoint.h5.tmp", "energy_history.png",
-      "energy_history.png.tmp", "configuration.png", "configuration.png.tmp"};
-  return files;
-}
 
 // Creates the output folder and proves it usable (writable, not locked by a
 // running run, no planted links) before any work is done.
@@ -109,10 +100,24 @@ inline long checkpoint_interval(const Scene& scene, const RunOptions& opts, long
 struct RunOutputs {
   std::unique_ptr<io::OutputFolder> folder;  // locked for the run; every file is created through it
   io::StaticData statics;
-  std::unique_ptr<io::H5mdWriter> h5;
-  std::unique_ptr<io::XdmfWriter> xdmf;
-  std::unique_ptr<io::LammpsDump> dump;
-  std::unique_ptr<io::ThermoLog> thermo;
+  std::vector<std::unique_ptr<RunWriter>> writers;
+  bool wants_frames() const {
+    for (const auto& w : writers)
+      if (w->wants_frames()) return true;
+    return false;
+  }
+  // Every writer, the later ones even when an earlier one fails; the first failure is rethrown.
+  void finish() {
+    std::exception_ptr first;
+    for (auto& w : writers) {
+      try {
+        w->finish();
+      } catch (...) {
+        if (!first) first = std::current_exception();
+      }
+    }
+    if (first) std::rethrow_exception(first);
+  }
 };
 
 // The energies are the pipeline's, each named by its effect's schema.
@@ -125,23 +130,6 @@ inline nlohmann::json thermo_json(const Thermo& t) {
   j["rms_residual_force_eV_per_A"] = t.obs.rms_residual_force;
   j["max_residual_torque_eV"] = t.obs.max_residual_torque;
   return j;
-}
-
-// thermo.log's value columns: time, the pipeline's energies, then the rest.
-inline std::vector<std::string> thermo_columns(const Thermo& t) {
-  std::vector<std::string> c{"time[ps]"};
-  for (const auto& [name, e] : t.energies) c.push_back("E_" + name + "[eV]");
-  for (const char* rest : {"E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]", "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"})
-    c.push_back(rest);
-  return c;
-}
-inline std::vector<double> thermo_values(const Thermo& t) {
-  std::vector<double> v{t.time};
-  for (const auto& [name, e] : t.energies) v.push_back(e);
-  for (double x : {t.obs.kinetic_translational, t.obs.kinetic_rotational, t.total(), t.obs.max_residual_force,
-                   t.obs.rms_residual_force, t.obs.max_residual_torque})
-    v.push_back(x);
-  return v;
 }
 
 // Tip response of tube 0 (clamped at one end, loaded at the last element in
@@ -329,14 +317,9 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     st.program_version = program_version();
     st.git_hash = git_hash();
     set_output_box(st, host);
-    if (scene.output.h5md) {
-      out.h5 = std::make_unique<io::H5mdWriter>(dir + "/trajectory.h5", st);
-      out.xdmf = std::make_unique<io::XdmfWriter>(dir + "/trajectory.xdmf", "trajectory.h5", host.n);
-    }
-    if (scene.output.dump)
-      out.dump = std::make_unique<io::LammpsDump>(out.folder->create_stream("trajectory.dump"), out.folder->file("trajectory.dump"), st);
-    out.thermo = std::make_unique<io::ThermoLog>(out.folder->create_stream("thermo.log"), out.folder->file("thermo.log"),
-                                                 thermo_columns(sim.thermo_layout()));
+    if (scene.output.h5md) out.writers.push_back(std::make_unique<H5mdRunWriter>(*out.folder, st));
+    if (scene.output.dump) out.writers.push_back(std::make_unique<DumpRunWriter>(*out.folder, st));
+    out.writers.push_back(std::make_unique<ThermoRunWriter>(*out.folder, sim.thermo_layout()));
     write_record();
   } catch (const std::exception& e) {
     // the record says why the run never started, in the room kept for it
@@ -352,7 +335,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
 
   long last_frame_step = ck ? ck->last_frame_step : -1;
   auto write_frame = [&]() {
-    if ((!out.h5 && !out.dump) || sim.step_count() == last_frame_step) return;
+    if (!out.wants_frames() || sim.step_count() == last_frame_step) return;
     last_frame_step = sim.step_count();
     const HostState hs = sim.download();
     io::Frame fr;
@@ -363,23 +346,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     fr.orientation = hs.q.data();
     fr.angular_velocity = hs.omega.data();
     fr.force = hs.force.data();
-    if (out.h5) {
-      out.h5->write_frame(fr);
-      out.xdmf->add_frame(fr.step, fr.time);
-    }
-    if (out.dump) out.dump->write_frame(fr);
+    for (auto& w : out.writers) w->frame(fr);
   };
   auto record_thermo = [&](const Thermo& t) {
-    if (out.thermo) out.thermo->write(t.step, thermo_values(t));
-    if (out.h5) {
-      std::vector<std::pair<std::string, double>> obs;
-      std::vector<std::string> units;
-      for (const auto& [name, e] : t.energies) obs.push_back({name + "_energy", e}), units.push_back("eV");
-      obs.push_back({"kinetic_energy", t.kinetic()}), units.push_back("eV");
-      obs.push_back({"total_energy", t.total()}), units.push_back("eV");
-      obs.push_back({"max_residual_force", t.obs.max_residual_force}), units.push_back("eV Angstrom-1");
-      out.h5->write_observables(t.step, t.time, obs, units);
-    }
+    for (auto& w : out.writers) w->thermo(t);
   };
 
   auto last_print = clock::now() - std::chrono::hours(1);
@@ -524,16 +494,13 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     Kokkos::fence();
     loop_seconds = std::chrono::duration<double>(clock::now() - t_loop).count() - output_seconds;
     progress(last, stop_signal ? "stopped" : "done", true);
-    if (out.xdmf) out.xdmf->flush();
-    if (out.h5) out.h5->close();
+    out.finish();
   } catch (const std::exception& e) {
     // a full disk: the room set aside at the start is for this record
     if (out.folder) out.folder->release_reserve();
-    if (out.xdmf) {
-      try {
-        out.xdmf->flush();
-      } catch (const std::exception&) {  // the failure itself, most likely; already reported
-      }
+    try {
+      out.finish();  // every file up to date, as far as it can be
+    } catch (const std::exception&) {  // the failure itself, most likely; already reported
     }
     const long detected = sim.step_count();
     std::string why = e.what();
