@@ -94,6 +94,24 @@ TEST(RunSafety, InterruptCheckpointsTheStepAndRestartContinuesBitForBit) {
   fs::remove_all(base);
 }
 
+// A restart into the folder it came from: the checkpoint it read moves into
+// previous.1 with the rest of that run, and the record names where it is now.
+TEST(RunSafety, RestartedFromNamesWhereTheCheckpointIsNow) {
+  const Scene sc = parse_paper_scene(kTwoTubes, "two.toml");
+  const std::string dir = testing_support::scratch_path("restart_here");
+  fs::remove_all(dir);
+  RunOptions cut = options(dir);
+  cut.interrupt_at_step = 120;
+  ASSERT_EQ(run_scene(sc, cut)["status"], "interrupted (SIGINT) at step 120");
+  RunOptions again = options(dir);
+  again.restart = dir + "/checkpoint.h5";
+  const auto rec = run_scene(sc, again);
+  EXPECT_EQ(rec["status"], "completed");
+  EXPECT_EQ(rec["restarted_from"]["checkpoint"], dir + "/previous.1/checkpoint.h5");
+  EXPECT_EQ(io::read_checkpoint(dir + "/previous.1/checkpoint.h5").step, 120);
+  fs::remove_all(dir);
+}
+
 TEST(RunSafety, AFolderInUseIsRefused) {
   const Scene sc = parse_paper_scene(kTwoTubes, "two.toml");
   const std::string dir = testing_support::scratch_path("busy");
