@@ -90,7 +90,9 @@ TYPED_TEST(ShortRunReference, MatchesStoredEnergiesForcesTorques) {
   ASSERT_LT(got[0]["vdw_energy"].get<double>(), -1.0);  // the scene really exercises vdW
 
   const std::string path = std::string(CNTDEM_SOURCE_DIR) + "/tests/reference/short_run.json";
-  if (std::getenv("CNTDEM_REGENERATE_REFERENCE")) {
+  // Only Serial writes (a device's rounding never lands in the file); the other
+  // backends then compare with what it wrote.
+  if (std::is_same<TypeParam, Kokkos::Serial>::value && std::getenv("CNTDEM_REGENERATE_REFERENCE")) {
     std::ofstream(path) << got.dump(1) << "\n";
     GTEST_SKIP() << "regenerated " << path;
   }
