@@ -2,7 +2,9 @@
 // Candidate pairs for the vdW contact model: a cell list built as a counting
 // sort (count per cell, exclusive scan, place with an atomic fetch-add), then a
 // full (both directions) neighbour list in CSR form with each row sorted by
-// element id, so that runs of consecutive elements of one tube are contiguous.
+// element id, so that runs of consecutive elements of one chain are contiguous.
+// Chain neighbours, pieces and positions come from the bonds (SystemState's
+// chain topology, kernels/chain_topology.hpp), not from (tube, index).
 // Rows hold pairs within cutoff + skin; the list is rebuilt when some element
 // has moved more than half the skin since the last build.
 //
@@ -15,6 +17,7 @@
 //
 // Row offsets are 64-bit: a dense bundle at 10^7 elements holds ~3.3e9 pairs
 // within cutoff + skin (docs/scene_reference.md, "Neighbour list size"), beyond int's 2^31.
+#include "chain_topology.hpp"
 #include "system_state.hpp"
 #include "vec3.hpp"
 #include "wrap_positions.hpp"
@@ -31,13 +34,15 @@ using NeighborOffset = std::int64_t;  // index into the neighbour array
 struct NeighborParams {
   double cutoff = 0;       // interaction cutoff, A
   double skin = 0;         // Verlet skin, A
-  int exclusion_index = 0; // same-tube pairs with |index_i - index_j| < this are excluded
+  int exclusion_index = 0; // same-fragment pairs with |chain_pos_i - chain_pos_j| < this are excluded
   bool pair_info = false;  // also build pair_info() (the nearest vdW rule asks for it)
 };
 
 // Per neighbour-list entry k (i -> j = neighbors(k)), built with the list when asked for:
-//   bit 0       the entry continues a chain run: neighbors(k) == neighbors(k-1) + 1, same tube
-//               (a static property of the sorted row, which the vdW pair rule's runs need);
+//   bit 0       the entry continues a chain run: neighbors(k-1) is a bonded chain neighbour of
+//               neighbors(k) (chain_prev or chain_next; for an intact tube: neighbors(k) ==
+//               neighbors(k-1) + 1, same tube) -- a property of the sorted row and the topology
+//               at the build, which the vdW pair rule's runs need;
 //   bits 1..30  the position of i in row j, counted from the start of row j (the reverse entry:
 //               rows are symmetric). Lets a rule mark "i chose j" in j's own row, so that j finds
 //               the neighbours that chose it in one pass over its row, without atomics.
@@ -94,7 +99,7 @@ class NeighborList {
   // Displacement since the build through minimum_image: folding at a build
   // moves coordinates by a box edge, which is not motion.
   bool needs_rebuild(const S& s) const {
-    if (builds_ == 0) return true;
+    if (builds_ == 0 || stale_) return true;
     auto x = s.x, xb = x_build_;
     const BoxImage box(s.box);
     double max2 = 0;
@@ -119,7 +124,12 @@ class NeighborList {
     build_rows(s);
     Kokkos::deep_copy(x_build_, s.x);
     ++builds_;
+    stale_ = false;
   }
+
+  // The next needs_rebuild() says yes: the exclusion and the run info follow the chain topology
+  // of the build, so a change of topology (recompute_chain_topology) must be followed by this.
+  void invalidate() { stale_ = true; }
 
   // Positions at the last build: the rebuild criterion measures from them, so
   // a restart rebuilds the list here to continue exactly (checkpointed state).
@@ -255,7 +265,7 @@ class NeighborList {
   template <class Visit>
   struct RowWalker {
     typename S::Vec x;
-    Kokkos::View<int*, mem> tube, index, cell_of, start, sorted;
+    Kokkos::View<int*, mem> fragment, chain_pos, cell_of, start, sorted;
     int n0, n1, n2, excl;
     double rc2;
     BoxImage box;
@@ -263,7 +273,7 @@ class NeighborList {
       const int c = cell_of(i);
       const int c0 = c / (n1 * n2), c1 = (c / n2) % n1, c2 = c % n2;
       const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
-      const int ti = tube(i), ii = index(i);
+      const int fi = fragment(i), pi = chain_pos(i);
       int f0, k0, f1, k1, f2, k2;
       cell_span(c0, n0, box.periodic[0], f0, k0);
       cell_span(c1, n1, box.periodic[1], f1, k1);
@@ -277,8 +287,8 @@ class NeighborList {
             for (int k = start(cc); k < start(cc + 1); ++k) {
               const int j = sorted(k);
               if (j == i) continue;
-              if (tube(j) == ti) {
-                const int di = index(j) - ii;
+              if (fragment(j) == fi) {
+                const int di = chain_pos(j) - pi;
                 if ((di < 0 ? -di : di) < excl) continue;
               }
               double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
@@ -322,7 +332,7 @@ class NeighborList {
 
   void build_rows(const S& s) {
     const int n = s.n;
-    RowWalker<Counter> wc{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
+    RowWalker<Counter> wc{s.x, s.fragment, s.chain_pos, cell_of_, cell_start_, sorted_,
                           ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
                           (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), BoxImage(s.box)};
     auto row_count = row_count_;
@@ -359,14 +369,14 @@ class NeighborList {
       }
     }
     auto nb = neighbors_;
-    RowWalker<Writer> ww{s.x, s.tube, s.index, cell_of_, cell_start_, sorted_,
+    RowWalker<Writer> ww{s.x, s.fragment, s.chain_pos, cell_of_, cell_start_, sorted_,
                          ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), BoxImage(s.box)};
     Kokkos::parallel_for(
         "cntdem::nlist::fill_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
           Writer w{nb.data() + offsets(i)};
           ww(i, w);
-          // sorted by id: the vdW pair rule needs runs of one tube contiguous,
+          // sorted by id: the vdW pair rule needs runs of one chain contiguous,
           // and sorted rows make the result independent of thread scheduling
           sort_row(nb.data() + offsets(i), w.count);
         });
@@ -381,13 +391,13 @@ class NeighborList {
                                            neighbors_.extent(0));
     auto info = pair_info_, nb = neighbors_;
     auto offsets = offsets_;
-    auto tube = s.tube;
+    auto prev = s.chain_prev, next = s.chain_next;
     Kokkos::parallel_for(
         "cntdem::nlist::pair_info", policy(0, s.n), KOKKOS_LAMBDA(const int i) {
           const NeighborOffset row = offsets(i), end = offsets(i + 1);
           for (NeighborOffset k = row; k < end; ++k) {
             const int j = nb(k);
-            const bool cont = k > row && j == nb(k - 1) + 1 && tube(j) == tube(j - 1);
+            const bool cont = k > row && (nb(k - 1) == prev(j) || nb(k - 1) == next(j));
             NeighborOffset lo = offsets(j), hi = offsets(j + 1);  // first entry >= i in [lo, hi)
             const NeighborOffset first = lo, last = hi;
             while (lo < hi) {
@@ -412,6 +422,7 @@ class NeighborList {
   int ncell_[3] = {1, 1, 1};
   long builds_ = 0;
   long total_ = 0;
+  bool stale_ = false;  // invalidate(): rebuild at the next check
 };
 
 }  // namespace cntdem

@@ -35,6 +35,11 @@ struct SystemState {
   Quat q;
   Scalar mass, inertia, radius;
   Int tube, index, dof_mask;
+  // Chain topology from the bonds (kernels/chain_topology.hpp): the bonded neighbours along the
+  // chain (-1 at a free end), the connected piece of chain (initially the tube id) and the
+  // position along it (initially the index). The vdW exclusion, the multi rule's tangents and the
+  // nearest rule's runs read these, not (tube, index), so a broken bond splits a tube.
+  Int chain_prev, chain_next, fragment, chain_pos;
 
   // bonds: ends (i = end 0, j = end 1) and per-bond stiffnesses
   Kokkos::View<int* [2], mem_space> bond_ends;
@@ -61,6 +66,17 @@ SystemState<ExecSpace> allocate_state(int n, int n_bonds) {
   s.tube = typename S::Int("cntdem::tube", n);
   s.index = typename S::Int("cntdem::index", n);
   s.dof_mask = typename S::Int("cntdem::dof_mask", n);
+  s.chain_prev = typename S::Int("cntdem::chain_prev", n);
+  s.chain_next = typename S::Int("cntdem::chain_next", n);
+  s.fragment = typename S::Int("cntdem::fragment", n);
+  s.chain_pos = typename S::Int("cntdem::chain_pos", n);
+  {  // no bonds yet: every element a chain of its own (set_chain_topology replaces this)
+    auto frag = Kokkos::create_mirror_view(s.fragment);
+    for (int i = 0; i < n; ++i) frag(i) = i;
+    Kokkos::deep_copy(s.fragment, frag);
+    Kokkos::deep_copy(s.chain_prev, -1);
+    Kokkos::deep_copy(s.chain_next, -1);
+  }
   s.bond_ends = Kokkos::View<int* [2], typename S::mem_space>("cntdem::bond_ends", n_bonds);
   s.bond_stiffness = Kokkos::View<double* [4], typename S::mem_space>("cntdem::bond_stiffness", n_bonds);
   s.incidence_offsets = typename S::Int("cntdem::incidence_offsets", n + 1);

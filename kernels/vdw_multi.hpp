@@ -13,12 +13,14 @@
 // crossing tubes get the continuum line-line result, proportional to 1/sin(theta).
 //
 // tau_j = (x_{j+1} - x_{j-1}) / 2 inside a chain, x_{j+1} - x_j or x_j - x_{j-1} at its ends, so a
-// term moves four elements: i, j and the two that define tau_j. Forces are exactly -grad E
+// term moves four elements: i, j and the two that define tau_j. Here j +- 1 are j's bonded chain
+// neighbours (SystemState::chain_next / chain_prev, from the bonds), and the chain exclusion is by
+// fragment and chain position, so a broken bond ends a chain. Forces are exactly -grad E
 // (gradients of the weight and of the tangent included) and sum to zero term by term.
 //
 // One kernel, no atomics, no stored pair data: element k adds, in the fixed order of its
 // neighbour row, every term it takes part in -- as the observer i, as the line element j, and as
-// a tangent end of j = k +- 1 -- each recomputed from the same inputs by the same function, so
+// a tangent end of j = chain_next(k), chain_prev(k) -- each recomputed from the same inputs by the same function, so
 // Serial, OpenMP and CUDA give the same bits per element and Newton's third law holds to
 // round-off. That needs every participant of an active term in each other's rows: the neighbour
 // list is built with the reach list_cutoff() (> the law's cutoff), checked at run time.
@@ -76,7 +78,7 @@ class VdwMulti {
   // tangent ends sit within sqrt(rc^2 + (3 |tau|)^2); 3.5 spacings leave room for 17% stretch.
   static double list_cutoff(double rc, double spacing) { return std::sqrt(rc * rc + 12.25 * spacing * spacing); }
 
-  // exclusion_index: the neighbour list's (same-tube pairs closer than that along the chain are
+  // exclusion_index: the neighbour list's (same-fragment pairs closer than that along the chain are
   // not listed); a term needs one more, so its tangent ends are never excluded from the list.
   VdwMulti(const S& s, const Law& law, int exclusion_index, double list_cutoff)
       : law_(law),
@@ -92,7 +94,7 @@ class VdwMulti {
   // Chain tangents (and which neighbours define them) at the current positions.
   void tangents(const S& s) {
     auto x = s.x;
-    auto tube = s.tube, index = s.index;
+    auto chain_prev = s.chain_prev, chain_next = s.chain_next;
     auto tau = tau_;
     auto inv_q = inv_q_;
     auto link = link_;
@@ -100,12 +102,12 @@ class VdwMulti {
     const int n = s.n;
     Kokkos::parallel_for(
         "cntdem::vdw::multi_tangents", policy(0, n), KOKKOS_LAMBDA(const int j) {
-          const bool prev = j > 0 && tube(j - 1) == tube(j) && index(j - 1) == index(j) - 1;
-          const bool next = j + 1 < n && tube(j + 1) == tube(j) && index(j + 1) == index(j) + 1;
+          const int a = chain_prev(j), b = chain_next(j);
+          const bool prev = a >= 0, next = b >= 0;
           double t[3] = {0, 0, 0};
           for (int c = 0; c < 3; ++c) {
-            const double eb = next ? box.image(c, x(j + 1, c) - x(j, c)) : 0.0;
-            const double ea = prev ? box.image(c, x(j, c) - x(j - 1, c)) : 0.0;
+            const double eb = next ? box.image(c, x(b, c) - x(j, c)) : 0.0;
+            const double ea = prev ? box.image(c, x(j, c) - x(a, c)) : 0.0;
             t[c] = (prev && next ? 0.5 : 1.0) * (eb + ea);
           }
           for (int c = 0; c < 3; ++c) tau(j, c) = t[c];
@@ -119,7 +121,8 @@ class VdwMulti {
     tangents(s);
     auto x = s.x;
     auto f = s.force;
-    auto tube = s.tube, index = s.index;
+    auto fragment = s.fragment, chain_pos = s.chain_pos;
+    auto chain_prev = s.chain_prev, chain_next = s.chain_next;
     auto offsets = nl.offsets();
     auto nb = nl.neighbors();
     auto tau = tau_;
@@ -140,11 +143,12 @@ class VdwMulti {
           };
           auto line = [&](const int j) { return Vec3<double>{tau(j, 0), tau(j, 1), tau(j, 2)}; };
           auto allowed = [&](const int i, const int j) {  // chain exclusion, one wider than the list's
-            if (tube(i) != tube(j)) return true;
-            const int di = index(i) - index(j);
+            if (fragment(i) != fragment(j)) return true;
+            const int di = chain_pos(i) - chain_pos(j);
             return (di < 0 ? -di : di) >= excl;
           };
           const int lk = link(k);
+          const int k_prev = chain_prev(k), k_next = chain_next(k);  // -1 where lk says none
           const double ck = (lk == 3) ? 0.5 : 1.0;
           Vec3<double> fk;
           double e = 0;
@@ -162,8 +166,8 @@ class VdwMulti {
               const int li = link(i);
               const Vec3<double> d0 = disp(k, i);
               bool far = dot(d0, d0) >= reach2;
-              if (li & 1) { const Vec3<double> da = disp(k, i - 1); far = far || dot(da, da) >= reach2; }
-              if (li & 2) { const Vec3<double> db = disp(k, i + 1); far = far || dot(db, db) >= reach2; }
+              if (li & 1) { const Vec3<double> da = disp(k, chain_prev(i)); far = far || dot(da, da) >= reach2; }
+              if (li & 2) { const Vec3<double> db = disp(k, chain_next(i)); far = far || dot(db, db) >= reach2; }
               if (far) overflow() = 1;
             }
             // i observes the line of k: term (i; k); k is also a tangent end of itself at a chain end
@@ -172,14 +176,14 @@ class VdwMulti {
               if (!(lk & 1)) fk += gt * ck;  // tau_k = c (x_b - x_a) with a = k
               if (!(lk & 2)) fk -= gt * ck;  // b = k
             }
-            // k is the lower tangent end a of j = k + 1, and the upper end b of j = k - 1
+            // k is the lower tangent end a of j = chain_next(k), and the upper end b of j = chain_prev(k)
             if (lk & 2) {
-              const int j = k + 1;
+              const int j = k_next;
               if (allowed(i, j) && vdw_multi_term(law, disp(j, i), line(j), inv_q(j), E, gd, gt))
                 fk += gt * (link(j) == 3 ? 0.5 : 1.0);
             }
             if (lk & 1) {
-              const int j = k - 1;
+              const int j = k_prev;
               if (allowed(i, j) && vdw_multi_term(law, disp(j, i), line(j), inv_q(j), E, gd, gt))
                 fk -= gt * (link(j) == 3 ? 0.5 : 1.0);
             }

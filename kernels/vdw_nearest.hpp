@@ -1,7 +1,9 @@
 #pragma once
 // vdW forces with the paper's `nearest` pair rule: each element i interacts
 // only with its nearest element in each adjacent tube segment, where a segment
-// is a contiguous run of in-cutoff candidates of one tube. Each directed choice
+// is a contiguous run of in-cutoff candidates that follow each other along one
+// fragment of chain (bonded neighbours, from the chain topology: the list's
+// NeighborPairInfo run bit), so a broken bond ends a segment. Each directed choice
 // i -> j carries weight 1/2, so for aligned parallel tubes every element gets
 // exactly one pair energy, and Newton's third law holds pair by pair.
 //
@@ -129,7 +131,7 @@ class VdwNearest {
               image.minimum_image(dx, dy, dz);
               const double r2 = dx * dx + dy * dy + dz * dz;
               const bool in_range = r2 < law.cutoff2;
-              // a run: consecutive elements of one tube, all in range; it ends before k otherwise
+              // a run: consecutive elements along one fragment, all in range; it ends before k otherwise
               if (best >= 0 && !(in_range && NeighborPairInfo::continues_run(info(k)))) close_run();
               if (in_range && (best < 0 || r2 < best_r2)) {
                 best = j;

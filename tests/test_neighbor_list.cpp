@@ -52,6 +52,15 @@ std::array<int, 3> check_against_brute_force(int n, Placement where, int per_tub
   Kokkos::deep_copy(s.x, x);
   Kokkos::deep_copy(s.tube, tube);
   Kokkos::deep_copy(s.index, index);
+  // the chains bonded as the builder bonds them: consecutive elements of a tube (the list's
+  // exclusion reads this topology; the brute force below uses (tube, index))
+  std::vector<std::array<int, 2>> bonds;
+  std::vector<int> tubes(n);
+  for (int i = 0; i < n; ++i) {
+    tubes[i] = tube(i);
+    if (i > 0 && tube(i) == tube(i - 1)) bonds.push_back({i - 1, i});
+  }
+  set_chain_topology(s, chain_topology(n, bonds, tubes));
 
   NeighborList<E> nl(s, p);
   nl.build(s);

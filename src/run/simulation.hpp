@@ -1022,6 +1022,8 @@ auto Simulation<ExecSpace>::upload() -> void {
   Kokkos::deep_copy(s_.bond_stiffness, stiff);
   Kokkos::deep_copy(s_.incidence_offsets, offs);
   Kokkos::deep_copy(s_.incidence, inc);
+  // chain neighbours, fragments and chain positions from the bonds (kernels/chain_topology.hpp)
+  set_chain_topology(s_, chain_topology(host_.n, host_.bonds, host_.tube));
   s_.box = simulation_box(scene_, host_);  // before any stage forms bonds or lists
 }
 
