@@ -14,7 +14,7 @@ endforeach()
 # which exits with 77 (skipped) in a CUDA build on a machine without a GPU.
 # `make kokkos_tests` builds them all (the CUDA build's CI set).
 add_custom_target(kokkos_tests)
-foreach(name vdw_law bond_law neighbor_list periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
+foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
         interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
