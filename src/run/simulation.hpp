@@ -156,11 +156,13 @@ class Simulation {
     for (const auto& st : stages_) out.push_back(st.get());
     return out;
   }
-  // The energy terms the pipeline reports, with zero values (for column headers before the first step).
+  // The energy terms the pipeline reports, with zero values (for column
+  // headers before the first step): named by the effects' schemas, so no
+  // energy is computed for them.
   Thermo thermo_layout() const {
     Thermo t;
     for (const auto& st : stages_)
-      for (const auto& e : st->energies()) t.energies.push_back({e.first, 0.0});
+      for (const auto& name : find_effect(st->label())->energies) t.energies.push_back({name, 0.0});
     return t;
   }
   bool minimizing() const { return fire_active_; }
