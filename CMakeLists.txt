@@ -78,7 +78,7 @@ add_library(cntdem_scene STATIC
   src/scene/quantity.cpp
   src/scene/scene_parser.cpp
   src/scene/builtin_scenes.cpp)
-target_include_directories(cntdem_scene PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(cntdem_scene PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/kernels ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cntdem_scene PUBLIC cntdem_params tomlplusplus::tomlplusplus)
 target_compile_options(cntdem_scene PRIVATE -Wall -Wextra)
 

@@ -3,13 +3,10 @@
 // memory space of the execution space the simulation runs on.
 #include <Kokkos_Core.hpp>
 
+#include "dof_bits.hpp"
 #include "periodic_box.hpp"
 
 namespace cntdem {
-
-// Bit masks of kinematically driven degrees of freedom (velocity is set by a
-// constraint or drive, not integrated from forces).
-enum DofBits : int { kDofX = 1, kDofY = 2, kDofZ = 4, kDofRx = 8, kDofRy = 16, kDofRz = 32, kDofAll = 63 };
 
 // Where a backend's Views live *and run*: their allocation, fills and copies
 // execute on ExecSpace. With the memory space alone, a Serial run's Views

@@ -56,7 +56,7 @@ inline void set_bending_velocity(HostSystem& h, double v0) {
 template <class E>
 double full_step_kinetic(const Simulation<E>& sim, const HostState& s) {
   const HostSystem& h = sim.host();
-  const bool leapfrog = sim.scene().time.integrator == "leapfrog";
+  const bool leapfrog = sim.scene().time.integrator == Integrator::Leapfrog;
   const double half = leapfrog ? 0.5 * sim.dt() * kAccel : 0.0;
   double k = 0;
   for (int i = 0; i < h.n; ++i)

@@ -1,10 +1,11 @@
 #pragma once
 // Small scenes for tests, written as scene-file text so the tests also
-// exercise the parser, plus a protocol loop without file outputs.
+// exercise the parser, plus the run loop without file outputs.
 #include <cmath>
 #include <string>
 
 #include "system/host_system.hpp"
+#include "run/run_loop.hpp"
 #include "run/simulation.hpp"
 #include "scene/scene.hpp"
 
@@ -15,21 +16,13 @@ inline std::string straight_tube_toml(int elements, const std::string& effects, 
          "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = " + std::to_string(elements) + "\n" + extra;
 }
 
-// Runs every stage of the scene (honouring until_max_force, checked every 50
-// steps) and returns the number of steps taken.
+// Runs every stage of the scene through the program's own run loop
+// (run/run_loop.hpp: its check grid, stop criteria and health checks), with
+// no outputs, and returns the number of steps taken.
 template <class ExecSpace>
 long run_stages(Simulation<ExecSpace>& sim) {
-  for (const auto& st : sim.scene().stages) {
-    sim.begin_stage(st);
-    for (long k = 0; k < st.steps; ++k) {
-      sim.compute_forces();
-      if (st.until_max_force > 0 && k >= st.min_steps && k % 50 == 0) {
-        if (sim.thermo().residual() < st.until_max_force) break;
-      }
-      sim.advance();
-    }
-  }
-  sim.compute_forces();
+  RunLoop<ExecSpace> loop(sim, LoopSchedule::of(sim.scene(), false));
+  loop.run();
   return sim.step_count();
 }
 

@@ -107,3 +107,91 @@ TEST(Effects, UnknownEffectsAndSectionsOfUnlistedEffectsAreRefused) {
         << err.what();
   }
 }
+
+// ---- the scene's choices as types (scene/scene_types.hpp) --------------------
+
+template <class E>
+void expect_names_round_trip(std::size_t count) {
+  const auto names = names_of<E>();
+  EXPECT_EQ(names.size(), count);
+  std::set<std::string> seen;
+  for (const auto& n : names) {
+    EXPECT_TRUE(seen.insert(n).second) << n << " spelled twice";
+    const auto v = value_named<E>(n);
+    ASSERT_TRUE(v.has_value()) << n;
+    EXPECT_EQ(name_of(*v), n);
+  }
+  EXPECT_FALSE(value_named<E>("no such choice").has_value());
+}
+
+TEST(SceneTypes, EveryChoiceHasOneSpellingThatReadsBack) {
+  expect_names_round_trip<BondFormulation>(2);
+  expect_names_round_trip<VdwRule>(2);
+  expect_names_round_trip<VdwEnergy>(2);
+  expect_names_round_trip<VdwCutoff>(2);
+  expect_names_round_trip<ForcePrecision>(2);
+  expect_names_round_trip<Integrator>(2);
+  expect_names_round_trip<StageMethod>(2);
+  expect_names_round_trip<Ramp>(3);
+  expect_names_round_trip<DofSet>(3);
+  expect_names_round_trip<Analysis>(5);
+  expect_names_round_trip<GeneratorType>(3);  // None is "no [generator]", not a spelling
+  expect_names_round_trip<ActionType>(6);
+}
+
+// The schemas' allowed values are the enums' spellings, so `cntdem effects`
+// and the reader cannot drift apart.
+TEST(SceneTypes, SchemaChoicesAreTheEnumSpellings) {
+  EXPECT_EQ(find_effect("bonds")->key("formulation")->choices, names_of<BondFormulation>());
+  EXPECT_EQ(find_effect("vdw")->key("rule")->choices, names_of<VdwRule>());
+  EXPECT_EQ(find_effect("vdw")->key("energy")->choices, names_of<VdwEnergy>());
+  EXPECT_EQ(find_effect("vdw")->key("cutoff")->choices, names_of<VdwCutoff>());
+}
+
+// One row per action type, and each row says what the reader, the conflict
+// check and the protocol rely on.
+TEST(SceneTypes, ActionTableHasOneConsistentRowPerType) {
+  std::set<int> rows;
+  for (const auto& a : kActionTypes) {
+    EXPECT_TRUE(rows.insert(static_cast<int>(a.type)).second) << name_of(a.type);
+    EXPECT_EQ(action_info(a.type).type, a.type);
+    EXPECT_EQ(a.load, a.held_dofs == 0) << name_of(a.type) << ": a load holds no DOF, a constraint some";
+    EXPECT_EQ(a.held_dofs & ~kDofAll, 0) << name_of(a.type);
+    if (a.load) EXPECT_TRUE(a.has_value) << name_of(a.type);
+  }
+  EXPECT_EQ(rows.size(), names_of<ActionType>().size());
+  ActionSpec fix;
+  fix.type = ActionType::Fix;
+  fix.dofs = DofSet::Rotation;
+  EXPECT_EQ(held_dofs(fix), kDofRx | kDofRy | kDofRz);
+  fix.dofs = DofSet::Translation;
+  EXPECT_EQ(held_dofs(fix), kDofX | kDofY | kDofZ);
+  ActionSpec v;
+  v.type = ActionType::Velocity;
+  EXPECT_EQ(held_dofs(v), kDofX | kDofY | kDofZ);
+  v.type = ActionType::AngularVelocity;
+  EXPECT_EQ(held_dofs(v), kDofRx | kDofRy | kDofRz);
+  v.type = ActionType::BendLoop;
+  EXPECT_EQ(held_dofs(v), kDofAll);
+}
+
+// The table decides what the reader accepts: a fire stage takes exactly the
+// rows marked in_fire, and the message lists them.
+TEST(SceneTypes, FireStageAcceptsExactlyTheTablesFireActions) {
+  const std::string head =
+      "[scene]\nname = \"f\"\neffects = [\"bonds\"]\n[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = 5\n"
+      "[[group]]\nname = \"g\"\ntube = \"t\"\nelements = [0, 0]\n[[stage]]\nsteps = 10\nmethod = \"fire\"\n";
+  for (const auto& a : kActionTypes) {
+    if (a.type == ActionType::BendLoop) continue;
+    std::string act = "[[stage.action]]\ntype = \"" + std::string(name_of(a.type)) + "\"\ngroup = \"g\"\n";
+    const std::string zero = "\"0 " + std::string(a.value_unit) + "\"";
+    if (a.has_value) act += "value = [" + zero + ", " + zero + ", " + zero + "]\n";
+    try {
+      parse_scene(head + act, "f.toml");
+      EXPECT_TRUE(a.in_fire) << name_of(a.type) << " was accepted in a fire stage";
+    } catch (const SceneError& e) {
+      EXPECT_FALSE(a.in_fire) << name_of(a.type) << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("allows only fix, force, moment actions"), std::string::npos) << e.what();
+    }
+  }
+}

@@ -143,7 +143,7 @@ Outcome exercise(const std::string& text, const std::string& name) {
     sc = parse_scene(text, name);
     long total = 0;
     for (const auto& t : sc.tubes) total += t.elements;
-    if (!sc.generator.type.empty()) total += sc.generator.elements;
+    if (sc.generator.type != GeneratorType::None) total += sc.generator.elements;
     if (total > 20000) return Outcome::Accepted;  // valid but too big for a unit test (not run)
     const HostSystem h = build_system(sc);
     Simulation<FuzzSpace> sim(sc, h);

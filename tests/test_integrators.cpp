@@ -94,9 +94,9 @@ TEST(SceneKeys, IntegratorFormulationAndFireAreValidated) {
                                    "[time]\nintegrator = \"velocity_verlet\"\n[bonds]\nformulation = \"total\"\n"
                                    "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 0.9\nn_delay = 3\n",
                                "t.toml");
-  EXPECT_EQ(ok.time.integrator, "velocity_verlet");
-  EXPECT_EQ(ok.bonds.formulation, "total");
-  EXPECT_EQ(ok.stages[0].method, "fire");
+  EXPECT_EQ(ok.time.integrator, Integrator::VelocityVerlet);
+  EXPECT_EQ(ok.bonds.formulation, BondFormulation::Total);
+  EXPECT_EQ(ok.stages[0].method, StageMethod::Fire);
   EXPECT_DOUBLE_EQ(ok.stages[0].fire.dt_max, 0.9);
   EXPECT_EQ(ok.stages[0].fire.n_delay, 3);
   // a FIRE stage takes no damping and no prescribed motion

@@ -20,9 +20,9 @@ const std::string kTwoTubes =
 void expect_model(const Scene& s, const std::string& preset, const std::string& rule, const std::string& energy,
                   const std::string& cutoff, double safety) {
   EXPECT_EQ(s.model, preset);
-  EXPECT_EQ(s.vdw.rule, rule);
-  EXPECT_EQ(s.vdw.energy, energy);
-  EXPECT_EQ(s.vdw.cutoff, cutoff);
+  EXPECT_STREQ(name_of(s.vdw.rule), rule.c_str());
+  EXPECT_STREQ(name_of(s.vdw.energy), energy.c_str());
+  EXPECT_STREQ(name_of(s.vdw.cutoff), cutoff.c_str());
   EXPECT_DOUBLE_EQ(s.time.safety, safety);
 }
 }  // namespace

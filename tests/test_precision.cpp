@@ -87,10 +87,10 @@ void deform(const SystemState<E>& s, unsigned seed) {
 
 TEST(PrecisionScene, DefaultIsDoubleAndMixedIsRead) {
   const std::string base = straight_tube_toml(4, "\"bonds\"", "[[stage]]\nsteps = 1\n");
-  EXPECT_EQ(parse_paper_scene(base, "t").precision.forces, "double");
-  EXPECT_EQ(parse_paper_scene(base + kMixed, "t").precision.forces, "mixed");
-  EXPECT_EQ(parse_paper_scene(base + "[precision]\nforces = \"double\"\n", "t").precision.forces, "double");
-  EXPECT_EQ(parse_paper_scene(base, "t", {"precision.forces=\"mixed\""}).precision.forces, "mixed");
+  EXPECT_EQ(parse_paper_scene(base, "t").precision.forces, ForcePrecision::Double);
+  EXPECT_EQ(parse_paper_scene(base + kMixed, "t").precision.forces, ForcePrecision::Mixed);
+  EXPECT_EQ(parse_paper_scene(base + "[precision]\nforces = \"double\"\n", "t").precision.forces, ForcePrecision::Double);
+  EXPECT_EQ(parse_paper_scene(base, "t", {"precision.forces=\"mixed\""}).precision.forces, ForcePrecision::Mixed);
 }
 
 TEST(PrecisionScene, BadValuesNameFileKeyAndAllowedValues) {

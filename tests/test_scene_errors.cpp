@@ -165,7 +165,7 @@ TEST(SceneBox, BadBoxesAreRefused) {
 TEST(SceneGenerator, KeysPerTypeAndDefaults) {
   const std::string head = "[scene]\nname=\"g\"\neffects=[\"bonds\",\"vdw\"]\n[[stage]]\nsteps=1\n";
   const Scene f = parse_scene(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n", "g.toml");
-  EXPECT_EQ(f.generator.type, "film");
+  EXPECT_EQ(f.generator.type, GeneratorType::Film);
   EXPECT_EQ(f.generator.elements, 5000);
   EXPECT_EQ(f.generator.seed, 1u);
   EXPECT_EQ(f.generator.tube_elements, 50);

@@ -193,7 +193,7 @@ TYPED_TEST(ChainTopologyTest, SplitTubeEndsInteractThroughVdw) {
     SCOPED_TRACE(rule);
     const Scene one = parse_paper_scene(tubes_scene({40}, rule), "test");
     const Scene two = parse_paper_scene(tubes_scene({20, 20}, rule), "test");
-    ASSERT_EQ(one.vdw.rule, rule);
+    ASSERT_STREQ(name_of(one.vdw.rule), rule.c_str());
     const HostSystem h = build_system(one);
     const std::vector<double> x = arc(40, h.types.at(0).spacing, 60.0);
 

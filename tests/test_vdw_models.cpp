@@ -465,11 +465,11 @@ TEST(VdwModelsScene, KeysAreValidated) {
            "[vdw]\n" + vdw + "[[stage]]\nsteps = 1\n";
   };
   const Scene d = parse_paper_scene(scene(""), "ok.toml");
-  EXPECT_EQ(d.vdw.rule, "nearest");  // the paper's choices are the defaults
-  EXPECT_EQ(d.vdw.energy, "eq1");
-  EXPECT_EQ(d.vdw.cutoff, "hard");
+  EXPECT_EQ(d.vdw.rule, VdwRule::Nearest);  // the paper's choices are the defaults
+  EXPECT_EQ(d.vdw.energy, VdwEnergy::Eq1);
+  EXPECT_EQ(d.vdw.cutoff, VdwCutoff::Hard);
   const Scene t = parse_paper_scene(scene("rule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\ntaper_width = \"8 A\"\n"), "ok.toml");
-  EXPECT_EQ(t.vdw.rule, "multi");
+  EXPECT_EQ(t.vdw.rule, VdwRule::Multi);
   EXPECT_DOUBLE_EQ(t.vdw.taper_width, 8.0);
   auto fails_with = [&](const std::string& vdw, const std::string& what) {
     try {

@@ -135,7 +135,7 @@ void refusals(const std::string& dir) {
     Scene sc;
     try {
       sc = load_scene_file(dir + "/" + f, ov);
-      if (!sc.generator.type.empty()) {
+      if (sc.generator.type != GeneratorType::None) {
         ov.push_back("generator.elements=1000");
         sc = load_scene_file(dir + "/" + f, ov);
       }

@@ -13,7 +13,7 @@ namespace cntdem {
 
 // The sampler for scenes with analysis = "vibration", else none.
 inline std::optional<TipSeries> vibration_series_for(const Scene& scene, const HostSystem& host) {
-  if (scene.analysis != "vibration" || host.tubes.empty()) return std::nullopt;
+  if (scene.analysis != Analysis::Vibration || host.tubes.empty()) return std::nullopt;
   const TubeLayout& t = host.tubes[0];
   const int tip = t.first + t.count - 1;
   return TipSeries(tip, {host.x[3 * tip], host.x[3 * tip + 1], host.x[3 * tip + 2]},
@@ -22,8 +22,8 @@ inline std::optional<TipSeries> vibration_series_for(const Scene& scene, const H
 
 inline bool beam_is_clamped(const Scene& scene) {
   for (const auto& a : scene.stages.back().actions) {
-    const GroupSpec* g = a.type == "fix" ? scene.group(a.group) : nullptr;
-    if (g && g->tube == 0 && g->first == 0 && a.dofs == "all") return true;
+    const GroupSpec* g = a.type == ActionType::Fix ? scene.group(a.group) : nullptr;
+    if (g && g->tube == 0 && g->first == 0 && a.dofs == DofSet::All) return true;
   }
   return false;
 }

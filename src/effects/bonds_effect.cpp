@@ -9,7 +9,7 @@ EffectSchema bonds_effect_schema() {
   e.name = "bonds";
   e.description = "PFC parallel bonds between consecutive elements: stretch, shear, twist, bending";
   e.section = "bonds";
-  e.keys = {KeySchema::choice("formulation", {"incremental", "total"}, "incremental",
+  e.keys = {KeySchema::choice("formulation", names_of<BondFormulation>(), "incremental",
                               "incremental: the PFC3D bond of the paper (loads updated from relative velocities); "
                               "total: strains of the current state against the reference, energy conserving "
                               "(docs/bond_formulations.md)")};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "scene/quantity.hpp"
+#include "scene/scene_types.hpp"
 
 namespace cntdem {
 

@@ -10,12 +10,12 @@ EffectSchema vdw_effect_schema() {
   e.description = "coarse-grained van der Waals contact between tube segments (Eq. (1) or Eq. (2)), cell-list neighbours";
   e.section = "vdw";
   e.keys = {
-      KeySchema::choice("rule", {"nearest", "multi"}, "from [model] preset (recommended: multi, paper: nearest)",
+      KeySchema::choice("rule", names_of<VdwRule>(), "from [model] preset (recommended: multi, paper: nearest)",
                         "nearest: the nearest element per adjacent tube segment (the paper); multi: the neighbour "
                         "tube as a continuous line (no sliding corrugation)"),
-      KeySchema::choice("energy", {"eq1", "eq2"}, "from [model] preset (recommended: eq2, paper: eq1)",
+      KeySchema::choice("energy", names_of<VdwEnergy>(), "from [model] preset (recommended: eq2, paper: eq1)",
                         "eq1: the paper's closed form; eq2: the exact surface integral, tabulated once"),
-      KeySchema::choice("cutoff", {"hard", "tapered"}, "from [model] preset (recommended: tapered, paper: hard)",
+      KeySchema::choice("cutoff", names_of<VdwCutoff>(), "from [model] preset (recommended: tapered, paper: hard)",
                         "hard: V jumps to 0 at 2R; tapered: a C2 switch to zero over taper_width"),
       KeySchema::quantity("taper_width", Dimension::Length, "A", 0.1, 1000, "20% of the cutoff",
                           "with cutoff = \"tapered\" only; must stay outside the potential well"),

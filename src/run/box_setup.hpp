@@ -14,7 +14,7 @@ namespace cntdem {
 inline PeriodicBox simulation_box(const Scene& sc, const HostSystem& h) {
   PeriodicBox b;
   if (!h.box.given) return b;
-  const bool generated = !sc.generator.type.empty();
+  const bool generated = sc.generator.type != GeneratorType::None;
   const std::string key = generated ? "generator.elements" : "box";
   double bond_length = 0, list_radius = 0;
   for (const auto& p : h.types) {

@@ -1,6 +1,7 @@
 #pragma once
-// The interface of a force effect in the pipeline: each stage owns its
-// kernels and state, has a label, and is built only when the scene lists it.
+// The interface of an effect in the pipeline: each stage owns its kernels and
+// state, has a label, and is built only when the scene lists it. Its forces
+// are its main work; it may also act at the step's other points.
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -30,6 +31,13 @@ class ForceStage {
   virtual ~ForceStage() = default;
   virtual std::string label() const = 0;  // the effect's name
   virtual void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) = 0;
+  // Work at the other points of a step, for effects that need it (each
+  // returns whether it ran): before the forces are cleared, after the forces
+  // and the stage's loads (before velocity Verlet closes the step), and at
+  // the end of the step, after the move.
+  virtual bool before_forces(const SystemState<ExecSpace>&, const StepContext&, KernelTimers&) { return false; }
+  virtual bool after_forces(const SystemState<ExecSpace>&, const StepContext&, KernelTimers&) { return false; }
+  virtual bool end_of_step(const SystemState<ExecSpace>&, const StepContext&, KernelTimers&) { return false; }
   // The energy terms of the last compute, by the schema's names ("bond" -> E_bond).
   virtual std::vector<std::pair<std::string, double>> energies() const = 0;
   // A run-time check after a checked step (throws with the reason), and what

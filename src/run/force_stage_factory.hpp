@@ -18,10 +18,10 @@ namespace cntdem {
 template <class ExecSpace>
 std::unique_ptr<ForceStage<ExecSpace>> make_force_stage(const EffectSchema& effect, const SystemState<ExecSpace>& s,
                                                         const Scene& scene, const HostSystem& host) {
-  const bool mixed = scene.precision.forces == "mixed";  // the laws in float
+  const bool mixed = scene.precision.forces == ForcePrecision::Mixed;  // the laws in float
   if (effect.name == "bonds") {
     if (s.n_bonds == 0) return nullptr;
-    if (scene.bonds.formulation == "total") return std::make_unique<TotalBondStage<ExecSpace>>(s, mixed);
+    if (scene.bonds.formulation == BondFormulation::Total) return std::make_unique<TotalBondStage<ExecSpace>>(s, mixed);
     return std::make_unique<BondStage<ExecSpace>>(s, mixed);
   }
   if (effect.name == "vdw") {

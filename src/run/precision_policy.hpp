@@ -53,9 +53,9 @@ inline double mixed_residual_floor(const Scene& sc, const HostSystem& h, std::si
     for (std::size_t j = 0; j <= k && j < sc.stages.size(); ++j)
       for (const ActionSpec& a : sc.stages[j].actions) {
         const double v = std::sqrt(a.value[0] * a.value[0] + a.value[1] * a.value[1] + a.value[2] * a.value[2]);
-        if (a.type == "force") F = std::max(F, v);
-        if (a.type == "moment") M = std::max(M, v);
-        if (a.type == "bend_loop") {
+        if (a.type == ActionType::Force) F = std::max(F, v);
+        if (a.type == ActionType::Moment) M = std::max(M, v);
+        if (a.type == ActionType::BendLoop) {
           const double contour = (h.tubes.at(a.tube).count - 1) * T;
           M = std::max(M, p.kn * p.bend_inertia * T * 2 * M_PI / (contour - a.overlap));
         }
@@ -73,7 +73,7 @@ inline double mixed_min_step_fraction() { return std::sqrt(FloatLawBudget::law_r
 // Throws SceneError where the scene asks mixed precision for something it cannot give.
 // dt: the run's step; dt_c: the undamped critical step (ps).
 inline void check_mixed_precision(const Scene& sc, const HostSystem& h, double dt, double dt_c) {
-  if (sc.precision.forces != "mixed") return;
+  if (sc.precision.forces != ForcePrecision::Mixed) return;
   char buf[720];
   for (std::size_t k = 0; k < sc.stages.size(); ++k) {
     const StageSpec& st = sc.stages[k];
@@ -91,7 +91,7 @@ inline void check_mixed_precision(const Scene& sc, const HostSystem& h, double d
     }
     const bool damped = (sc.has("local_damping") && (st.local_alpha < 0 ? sc.damping.local_alpha : st.local_alpha) > 0) ||
                         (sc.has("viscous_damping") && (st.viscous_rate < 0 ? sc.damping.viscous_rate : st.viscous_rate) > 0);
-    if (st.method == "dynamics" && !damped && dt < mixed_min_step_fraction() * dt_c) {
+    if (st.method == StageMethod::Dynamics && !damped && dt < mixed_min_step_fraction() * dt_c) {
       std::snprintf(buf, sizeof buf,
                     "\"mixed\" with an undamped stage (stage[%zu]) at dt = %.3g x the critical step: below %.2g (= "
                     "sqrt(gamma), gamma = %.2g the float laws' relative error) the integrator's energy error (dt/dt_c)^2 "

@@ -21,6 +21,7 @@
 #include "run/device_info.hpp"
 #include "run/interrupt.hpp"
 #include "run/run_environment.hpp"
+#include "run/run_loop.hpp"
 #include "run/run_writers.hpp"
 #include "run/runner.hpp"
 #include "run/simulation.hpp"
@@ -86,15 +87,6 @@ inline void check_checkpoint_scene(const io::CheckpointData& c, const Scene& sce
                                       "'. Restart with the scene stored in the checkpoint: cntdem run --restart " + file);
 }
 
-// Steps between checkpoints: the scene's (or the command line's) value, or
-// about ten over the run, on the health-check grid so that each checkpoint
-// holds a state whose forces were checked finite.
-inline long checkpoint_interval(const Scene& scene, const RunOptions& opts, long total_steps, long check_every) {
-  long every = opts.checkpoint_every >= 0 ? opts.checkpoint_every : scene.output.checkpoint_every;
-  if (every <= 0) every = std::max(check_every, (total_steps / 10 + check_every - 1) / check_every * check_every);
-  return every;
-}
-
 // Everything written during a run; each writer flushes as it goes so an
 // interrupted run leaves readable files.
 struct RunOutputs {
@@ -143,9 +135,9 @@ inline nlohmann::json beam_analysis(const Scene& scene, const HostSystem& host, 
   const double d[3] = {t.direction[0], t.direction[1], t.direction[2]};
   double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
   for (const auto& a : scene.stages.back().actions) {
-    const GroupSpec* g = a.type == "force" || a.type == "moment" ? scene.group(a.group) : nullptr;
+    const GroupSpec* g = action_info(a.type).load ? scene.group(a.group) : nullptr;
     if (!g || g->tube != 0 || g->last != t.count - 1 || g->first != g->last) continue;
-    for (int c = 0; c < 3; ++c) (a.type == "force" ? F : M)[c] += a.value[c];
+    for (int c = 0; c < 3; ++c) (a.type == ActionType::Force ? F : M)[c] += a.value[c];
   }
   double u[3], Fa = 0, Ma = 0;
   for (int c = 0; c < 3; ++c) {
@@ -250,32 +242,31 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["dt_ps"] = sim.dt();
   rec["dt_critical_ps"] = critical_time_step(host, scene);
   rec["pipeline"] = sim.pipeline();
-  rec["force_precision"] = scene.precision.forces;  // [precision] forces: double | mixed
+  rec["force_precision"] = name_of(scene.precision.forces);  // [precision] forces: double | mixed
   // the model as run: the [model] preset and the knobs' values after the scene's own keys
   rec["model"] = {{"preset", scene.model},
-                  {"bonds.formulation", scene.bonds.formulation},
-                  {"vdw.rule", scene.vdw.rule},
-                  {"vdw.energy", scene.vdw.energy},
-                  {"vdw.cutoff", scene.vdw.cutoff},
-                  {"time.integrator", scene.time.integrator},
+                  {"bonds.formulation", name_of(scene.bonds.formulation)},
+                  {"vdw.rule", name_of(scene.vdw.rule)},
+                  {"vdw.energy", name_of(scene.vdw.energy)},
+                  {"vdw.cutoff", name_of(scene.vdw.cutoff)},
+                  {"time.integrator", name_of(scene.time.integrator)},
                   {"time.safety", scene.time.dt > 0 ? nlohmann::json(nullptr) : nlohmann::json(scene.time.safety)},
-                  {"precision.forces", scene.precision.forces}};
+                  {"precision.forces", name_of(scene.precision.forces)}};
   record_box_and_generator(rec, scene, host);
   rec["status"] = "running";
   if (ck)
     rec["restarted_from"] = {{"checkpoint", opts.restart}, {"step", ck->step}, {"created", ck->created},
                              {"git_hash", ck->git_hash}, {"program_version", ck->program_version}};
 
-  long total_steps = 0;
-  for (const auto& st : scene.stages) total_steps += st.steps;
-  const long frame_every = scene.output.frame_every > 0 ? scene.output.frame_every : std::max(1L, total_steps / 40);
-  const long thermo_every = scene.output.thermo_every > 0 ? scene.output.thermo_every : std::max(1L, total_steps / 200);
-  // health checks (NaN trap, stability guard) and stop criteria: more often
-  // than thermo lines on long runs, unless the scene says how often
-  const long check_every = scene.output.check_every > 0 ? scene.output.check_every : std::min(thermo_every, 100L);
-  const bool checkpoints = opts.outputs && scene.output.checkpoint;
-  const long checkpoint_every = checkpoint_interval(scene, opts, total_steps, check_every);
-  const long restart_step = ck ? ck->step : -1;
+  const LoopSchedule sched = [&] {
+    LoopSchedule l = LoopSchedule::of(scene, opts.outputs, opts.checkpoint_every);
+    l.restart_step = ck ? ck->step : -1;
+    l.interrupt_at_step = opts.interrupt_at_step;
+    return l;
+  }();
+  const long total_steps = sched.total_steps;
+  const bool checkpoints = sched.checkpoints;
+  const long checkpoint_every = sched.checkpoint_every;
 
   RunOutputs out;
   const std::string dir = opts.out_dir;
@@ -333,25 +324,6 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     throw;
   }
 
-  long last_frame_step = ck ? ck->last_frame_step : -1;
-  auto write_frame = [&]() {
-    if (!out.wants_frames() || sim.step_count() == last_frame_step) return;
-    last_frame_step = sim.step_count();
-    const HostState hs = sim.download();
-    io::Frame fr;
-    fr.step = sim.step_count();
-    fr.time = sim.time();
-    fr.position = hs.x.data();
-    fr.velocity = hs.v.data();
-    fr.orientation = hs.q.data();
-    fr.angular_velocity = hs.omega.data();
-    fr.force = hs.force.data();
-    for (auto& w : out.writers) w->frame(fr);
-  };
-  auto record_thermo = [&](const Thermo& t) {
-    for (auto& w : out.writers) w->thermo(t);
-  };
-
   auto last_print = clock::now() - std::chrono::hours(1);
   auto progress = [&](const Thermo& t, const std::string& stage, bool force_print) {
     if (opts.quiet) return;
@@ -373,129 +345,75 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::fflush(stdout);
   };
 
-  // The run's history as a checkpoint holds it: what was written when its
-  // state was taken.
-  struct Bookmark {
-    std::size_t stages_done = 0;
-    long last_frame_step = -1;
-  } pending_mark, good_mark;
-  auto save_checkpoint = [&](io::CheckpointData d, const Bookmark& mark) {
+  auto save_checkpoint = [&](io::CheckpointData d, const RunBookmark& mark, const nlohmann::json& history) {
     d.program_version = program_version();
     d.git_hash = git_hash();
     d.created = now_iso8601();
     d.last_frame_step = mark.last_frame_step;
     nlohmann::json hist = nlohmann::json::array();
-    for (std::size_t i = 0; i < mark.stages_done && i < stages.size(); ++i) hist.push_back(stages[i]);
+    for (std::size_t i = 0; i < mark.stages_done && i < history.size(); ++i) hist.push_back(history[i]);
     d.history = hist.dump();
     io::write_checkpoint(dir + "/checkpoint.h5", d);
     rec["checkpoint"] = {{"file", "checkpoint.h5"}, {"step", d.step}, {"every", checkpoint_every}};
   };
 
-  Thermo last;
-  auto tip_series = vibration_series_for(scene, host);  // sampled at every check of the last stage
-  bool in_physics = false;  // an exception from the simulation itself, not from the outputs
-  auto physics = [&](auto&& f) {
-    in_physics = true;
-    f();
-    in_physics = false;
+  // What the run writes and shows, as the loop's observers.
+  struct Observer final : RunObserver<ExecSpace> {
+    RunOutputs& out;
+    std::function<void(const Thermo&, const std::string&, bool)> progress;
+    std::function<void(const io::CheckpointData&, const RunBookmark&, const nlohmann::json&)> save;
+    std::optional<TipSeries>* tips = nullptr;
+    Observer(RunOutputs& o) : out(o) {}
+    bool wants_frames() const override { return out.wants_frames(); }
+    void frame(const Simulation<ExecSpace>& sim) override {
+      const HostState hs = sim.download();
+      io::Frame fr;
+      fr.step = sim.step_count();
+      fr.time = sim.time();
+      fr.position = hs.x.data();
+      fr.velocity = hs.v.data();
+      fr.orientation = hs.q.data();
+      fr.angular_velocity = hs.omega.data();
+      fr.force = hs.force.data();
+      for (auto& w : out.writers) w->frame(fr);
+    }
+    void check(const Simulation<ExecSpace>& sim, const Thermo& t, const LoopCheck& c) override {
+      if (c.log)
+        for (auto& w : out.writers) w->thermo(t);
+      progress(t, c.stage->name, c.urgent);
+      if (*tips && c.last_stage) (*tips)->add(sim.time(), sim.download().x);  // sampled at every check of the last stage
+    }
+    void checkpoint(const io::CheckpointData& d, const RunBookmark& mark, const nlohmann::json& history) override {
+      save(d, mark, history);
+    }
+    void final_thermo(const Thermo& t) override {
+      for (auto& w : out.writers) w->thermo(t);
+    }
   };
+  auto tip_series = vibration_series_for(scene, host);
+  Observer observer(out);
+  observer.progress = progress;
+  observer.save = save_checkpoint;
+  observer.tips = &tip_series;
+
   InterruptScope interrupts;  // SIGINT/SIGTERM/SIGHUP end the loop after the current step
-  int stop_signal = 0;
-  // The loop's time without its outputs: each output begins with a fence,
-  // so the kernels launched before it are charged to the loop; nothing is
-  // fenced per kernel unless a profile is asked for.
-  double output_seconds = 0;
-  auto outputs = [&](auto&& f) {
-    Kokkos::fence();
-    const auto t0 = clock::now();
-    f();
-    output_seconds += std::chrono::duration<double>(clock::now() - t0).count();
-  };
   sim.set_profiling(opts.profile || scene.output.profile);
-  const auto t_loop = clock::now();
-  double loop_seconds = 0;
+  RunLoop<ExecSpace> loop(sim, sched, ck ? &*ck : nullptr, stages);
+  loop.observe(observer);
+  Thermo last;
+  int stop_signal = 0;
+  double loop_seconds = 0, output_seconds = 0;
   try {
-    for (std::size_t si = ck ? ck->stage_index : 0; si < scene.stages.size() && !stop_signal; ++si) {
-      const StageSpec& st = scene.stages[si];
-      const bool resumed = ck && si == static_cast<std::size_t>(ck->stage_index);
-      if (!resumed) sim.begin_stage(st);
-      const long start = resumed ? ck->stage_start : sim.step_count();
-      const double start_time = start * sim.dt();
-      const long k0 = sim.step_count() - start;
-      std::string why = "steps";
-      for (long k = k0; k < st.steps; ++k) {
-        const long step = sim.step_count();
-        // regular checks (thermo, stop criteria) keep the grid of an
-        // uninterrupted run; the health check also runs where a checkpoint is
-        // due and where a restart resumed, so every saved state is a checked one
-        // (thermo steps count too: a thermo_every that check_every does not
-        // divide would otherwise lose its lines between common multiples)
-        // a signal: this step is checked, logged and checkpointed, then the run stops
-        if (step == opts.interrupt_at_step) InterruptScope::raise_for_test(SIGINT);
-        const int signal = InterruptScope::pending();
-        const bool regular = (step % check_every == 0) || (step % thermo_every == 0) || k == 0 || signal;
-        const bool checkpoint_due =
-            checkpoints && ((step % checkpoint_every == 0 && step != restart_step) || signal);
-        const bool health = regular || checkpoint_due || k == k0;
-        if (health) {
-          // the mark goes with a snapshot: none is taken where a stage began
-          // right after an early stop (forces already computed at this step),
-          // and the good state there still belongs to the previous stage
-          if (sim.at_step_start()) pending_mark = {stages.size(), last_frame_step};
-          sim.take_snapshot();
-        }
-        physics([&] { sim.compute_forces(); });
-        // a frame at every stage start (and restart) too, so pictures can show each stage's state
-        if (step % frame_every == 0 || k == k0) outputs([&] { write_frame(); });
-        if (health) {
-          physics([&] { sim.check_health(); });
-          sim.snapshot_passed();
-          if (sim.good_step() == step) good_mark = pending_mark;
-          if (checkpoint_due && sim.good_step() == step) outputs([&] { save_checkpoint(sim.good_checkpoint(), good_mark); });
-        }
-        if (regular) {
-          outputs([&] {
-            last = sim.thermo();
-            if (step % thermo_every == 0 || k == 0 || signal) record_thermo(last);
-            progress(last, st.name, k == 0 || signal);
-            if (tip_series && &st == &scene.stages.back()) tip_series->add(sim.time(), sim.download().x);
-          });
-          if (st.until_max_force > 0 && k >= st.min_steps && last.residual() < st.until_max_force &&
-              last.obs.free_elements > 0) {
-            why = "until_max_force";
-            break;
-          }
-        }
-        if (signal) {
-          if (step % frame_every != 0 && k != k0) outputs([&] { write_frame(); });  // the state the checkpoint holds
-          stop_signal = signal;
-          why = "interrupted (" + InterruptScope::name(signal) + ")";
-          break;
-        }
-        physics([&] { sim.advance(); });
-      }
-      stages.push_back({{"name", st.name},
-                        {"method", st.method},
-                        {"first_step", start},
-                        {"start_time_ps", start_time},
-                        {"steps", sim.step_count() - start},
-                        {"ended_by", why}});
-    }
-    // Final state: forces at the final positions (a no-op when the loop
-    // stopped right after computing them), a last frame and thermo line.
-    // An interrupted run has all of it from its last step already.
-    if (!stop_signal) {
-      physics([&] { sim.compute_forces(); });
-      physics([&] { sim.check_health(); });
-      last = sim.thermo();
-      record_thermo(last);
-      write_frame();
-    }
-    Kokkos::fence();
-    loop_seconds = std::chrono::duration<double>(clock::now() - t_loop).count() - output_seconds;
+    loop.run();
+    stages = loop.stages();
+    last = loop.last();
+    stop_signal = loop.stop_signal();
+    loop_seconds = loop.loop_seconds();
+    output_seconds = loop.output_seconds();
     progress(last, stop_signal ? "stopped" : "done", true);
     out.finish();
   } catch (const std::exception& e) {
+    stages = loop.stages();
     // a full disk: the room set aside at the start is for this record
     if (out.folder) out.folder->release_reserve();
     try {
@@ -509,7 +427,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::string kept;
     if (checkpoints && sim.has_good_state()) {
       try {
-        save_checkpoint(sim.good_checkpoint(), good_mark);
+        save_checkpoint(sim.good_checkpoint(), loop.good_mark(), stages);
         failure["checkpoint_step"] = sim.good_step();
         kept = "; the last good state (step " + std::to_string(sim.good_step()) + ") is in " + dir + "/checkpoint.h5";
       } catch (const std::exception& ce) {
@@ -524,7 +442,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     // where a non-finite value came from: replay from the last good state
     const auto* nf = dynamic_cast<const NonFiniteError*>(&e);
     int element = nf ? nf->element() : -1;
-    if (in_physics) {
+    if (loop.in_physics()) {
       const auto origin = sim.trace_non_finite(detected);
       if (origin.found) {
         element = origin.element;
@@ -593,7 +511,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   const HostState hs = sim.download();
   if (stop_signal) {
     // an interrupted run is not analysed: its state is some step of a stage
-  } else if (scene.analysis == "ring") {
+  } else if (scene.analysis == Analysis::Ring) {
     const TubeLayout& t = host.tubes.at(0);
     const RingAnalysis r = analyze_ring(hs.x, t.first, t.count, host.types.at(t.type).spacing, hs.vdw_choice_count);
     // Numbers of a ring only for a ring: a closed loop close to a circle.
@@ -629,7 +547,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
                        {"turning_angle_rad", r.turning_angle},
                        {"out_of_plane_rms_nm", r.out_of_plane_rms / 10},
                        {"circle_fit_rms_nm", r.fit_rms / 10}};
-  } else if (scene.analysis == "tube_pair" && host.tubes.size() >= 2) {
+  } else if (scene.analysis == Analysis::TubePair && host.tubes.size() >= 2) {
     const auto& a = host.tubes[0];
     const auto& b = host.tubes[1];
     const double L = mean_pair_spacing(hs.x, a.first, a.count, b.first, b.count);
@@ -638,7 +556,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
                        {"mean_spacing_A", L},
                        {"eq1_equilibrium_spacing_A", p.L0},
                        {"relative_difference", (L - p.L0) / p.L0}};
-  } else if (scene.analysis == "beam") {
+  } else if (scene.analysis == Analysis::Beam) {
     rec["analysis"] = beam_analysis(scene, host, hs);
   } else if (tip_series) {
     rec["analysis"] = vibration_record(scene, host, *tip_series);

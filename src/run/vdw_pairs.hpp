@@ -85,7 +85,7 @@ inline double vdw_taper_width(const Scene& sc, const TubeParams& p) {
 template <class ExecSpace, class Law>
 std::unique_ptr<VdwPairs<ExecSpace>> make_vdw_rule(const SystemState<ExecSpace>& s, const Scene& sc, const Law& law,
                                                    NeighborParams& np, double spacing) {
-  if (sc.vdw.rule == "multi") {
+  if (sc.vdw.rule == VdwRule::Multi) {
     np.cutoff = VdwMulti<ExecSpace, Law>::list_cutoff(np.cutoff, spacing);
     return std::make_unique<VdwMultiPairs<ExecSpace, Law>>(s, law, np.exclusion_index, np.cutoff);
   }
@@ -98,13 +98,13 @@ template <class ExecSpace>
 std::unique_ptr<VdwPairs<ExecSpace>> make_vdw_pairs(const SystemState<ExecSpace>& s, const Scene& sc,
                                                     const TubeParams& p, NeighborParams& np) {
   using mem = DeviceOf<ExecSpace>;
-  const bool tapered = sc.vdw.cutoff == "tapered";
-  if (sc.precision.forces == "mixed")  // one float evaluator for every law (kernels/vdw_law_float.hpp)
+  const bool tapered = sc.vdw.cutoff == VdwCutoff::Tapered;
+  if (sc.precision.forces == ForcePrecision::Mixed)  // one float evaluator for every law (kernels/vdw_law_float.hpp)
     return make_vdw_rule(s, sc,
-                         make_vdw_law_float<mem>(p, sc.vdw.core_switch_D, sc.vdw.energy == "eq2",
+                         make_vdw_law_float<mem>(p, sc.vdw.core_switch_D, sc.vdw.energy == VdwEnergy::Eq2,
                                                  tapered ? vdw_taper_width(sc, p) : 0.0),
                          np, p.spacing);
-  if (sc.vdw.energy == "eq2") {
+  if (sc.vdw.energy == VdwEnergy::Eq2) {
     const auto law = make_vdw_eq2_law<mem>(p, sc.vdw.core_switch_D);
     if (tapered) return make_vdw_rule(s, sc, make_tapered(law, p.cutoff, vdw_taper_width(sc, p)), np, p.spacing);
     return make_vdw_rule(s, sc, law, np, p.spacing);

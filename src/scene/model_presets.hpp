@@ -8,24 +8,26 @@
 #include <string>
 #include <vector>
 
+#include "scene/scene_types.hpp"
+
 namespace cntdem {
 
 struct ModelPreset {
   const char* name;
-  const char* vdw_rule;    // [vdw] rule
-  const char* vdw_energy;  // [vdw] energy
-  const char* vdw_cutoff;  // [vdw] cutoff
+  VdwRule vdw_rule;        // [vdw] rule
+  VdwEnergy vdw_energy;    // [vdw] energy
+  VdwCutoff vdw_cutoff;    // [vdw] cutoff
   double time_safety;      // [time] safety: dt as a fraction of the critical step
 };
 
 inline const std::vector<ModelPreset>& model_presets() {
   static const std::vector<ModelPreset> presets = {
       // the paper: Eq. (1), nearest element per adjacent segment, hard cutoff, dt = 0.5 dt_c
-      {"paper", "nearest", "eq1", "hard", 0.5},
+      {"paper", VdwRule::Nearest, VdwEnergy::Eq1, VdwCutoff::Hard, 0.5},
       // the study's front: the exact Eq. (2) table (no 3.4% overbinding, same cost), the
       // multiple-neighbour rule (no artificial sliding barrier), a tapered cutoff (no
       // energy jump at 2R), dt = 0.8 dt_c (on every front it enters, < 1% on the ring)
-      {"recommended", "multi", "eq2", "tapered", 0.8},
+      {"recommended", VdwRule::Multi, VdwEnergy::Eq2, VdwCutoff::Tapered, 0.8},
   };
   return presets;
 }

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "scene/scene_types.hpp"
+
 namespace cntdem {
 
 // An error in a scene file, naming the file and the key.
@@ -40,15 +42,20 @@ struct GroupSpec {
 };
 
 struct ActionSpec {
-  std::string type;             // fix | velocity | angular_velocity | force | moment | bend_loop
+  ActionType type = ActionType::Fix;  // what it does: kActionTypes (scene_types.hpp)
   std::string group;            // for group actions
   Vector3 value{0, 0, 0};       // velocity A/ps, angular velocity rad/ps, force eV/A, moment eV
-  std::string dofs = "all";     // fix: all | translation | rotation
-  std::string ramp = "none";    // none | linear | smooth (over the stage)
+  DofSet dofs = DofSet::All;    // fix: the DOFs it holds
+  Ramp ramp = Ramp::None;       // over the stage
   int tube = -1;                // bend_loop: tube index
   double overlap = 0;           // bend_loop: overlap length of the ends at the end of the stage, A
   double layer_gap = 0;         // bend_loop: centre distance of the overlapping ends, A
 };
+
+// The DOFs an action sets (kDof* bits): a fix by its dofs, the others by their type.
+inline int held_dofs(const ActionSpec& a) {
+  return a.type == ActionType::Fix ? dof_mask(a.dofs) : action_info(a.type).held_dofs;
+}
 
 struct StageSpec {
   std::string name;
@@ -58,9 +65,9 @@ struct StageSpec {
   double local_alpha = -1;      // damping for this stage; < 0 = the scene's [damping]
   double viscous_rate = -1;     // 1/ps; < 0 = the scene's [damping]
   std::vector<ActionSpec> actions;
-  // How the stage advances: "dynamics" (the scene's integrator, with damping)
-  // or "fire" (FIRE energy minimisation with rotations; no damping).
-  std::string method = "dynamics";
+  // How the stage advances: dynamics (the scene's integrator, with damping)
+  // or fire (FIRE energy minimisation with rotations; no damping).
+  StageMethod method = StageMethod::Dynamics;
   struct Fire {                 // [stage.fire]; steps as fractions of the critical step
     double dt_start = 0;        // 0 = the scene's dt (at most dt_max)
     double dt_max = 0.5;
@@ -86,7 +93,7 @@ struct BoxSpec {
 // [generator]: tubes made by a seeded generator (src/system/generators.cpp)
 // instead of [[tube]] entries; it also sets the box.
 struct GeneratorSpec {
-  std::string type;            // film | bundle | agglomerate; empty = no generator
+  GeneratorType type = GeneratorType::None;
   long elements = 0;           // target element count
   unsigned long long seed = 1;
   TubeSpec tube;               // preset / walls / cells_per_element of every tube
@@ -118,11 +125,11 @@ struct Scene {
   // without it gets "recommended" (src/scene/model_presets.hpp); a Scene built
   // in code keeps the paper's values below.
   std::string model = "paper";
-  struct Bonds { std::string formulation = "incremental"; } bonds;  // incremental | total
+  struct Bonds { BondFormulation formulation = BondFormulation::Incremental; } bonds;
   struct Vdw {
-    std::string rule = "nearest"; // nearest (paper) | multi (multiple-neighbour, offset-independent)
-    std::string energy = "eq1";   // eq1 (paper) | eq2 (exact surface integral, tabulated)
-    std::string cutoff = "hard";  // hard (paper) | tapered (C2 switch over taper_width)
+    VdwRule rule = VdwRule::Nearest;    // nearest (paper) | multi (multiple-neighbour, offset-independent)
+    VdwEnergy energy = VdwEnergy::Eq1;  // eq1 (paper) | eq2 (exact surface integral, tabulated)
+    VdwCutoff cutoff = VdwCutoff::Hard; // hard (paper) | tapered (C2 switch over taper_width)
     double taper_width = 0;       // A; 0 = default (20% of the cutoff)
     double skin = 10.0;          // A
     double exclusion = 0;        // A of chain arc; 0 = default (2 x cutoff)
@@ -130,7 +137,7 @@ struct Scene {
   } vdw;
   // [precision]: the scalar of the force laws (kernels/force_precision.hpp).
   struct Precision {
-    std::string forces = "double";  // double (paper baseline) | mixed (laws in float, state and sums double)
+    ForcePrecision forces = ForcePrecision::Double;  // double (paper baseline) | mixed (laws in float, state and sums double)
   } precision;
   struct Damping {
     double local_alpha = 0.7;    // PFC default
@@ -140,7 +147,7 @@ struct Scene {
     double dt = 0;               // ps; 0 = safety x critical step
     double safety = 0.5;
     bool allow_above_critical = false;
-    std::string integrator = "leapfrog";  // leapfrog | velocity_verlet
+    Integrator integrator = Integrator::Leapfrog;
   } time;
   struct Output {
     long frame_every = 0;        // 0 = about 40 frames over the run
@@ -151,7 +158,7 @@ struct Scene {
     long check_every = 0;        // steps between health checks (NaN trap, guard, stop criteria); 0 = min(thermo_every, 100)
     bool profile = false;        // per-kernel times in run.json (fences each kernel group)
   } output;
-  std::string analysis = "none"; // ring | tube_pair | beam | vibration | none
+  Analysis analysis = Analysis::None;
   BoxSpec box;
   GeneratorSpec generator;
   std::vector<std::string> overrides;  // --set key=value, in order, as given

@@ -34,6 +34,12 @@ std::string fmt(double v) {
   return o.str();
 }
 
+std::string join(const std::vector<std::string>& v) {
+  std::string o;
+  for (const auto& s : v) o += (o.empty() ? "" : ", ") + s;
+  return o;
+}
+
 // Bounds that keep every later computation finite (cell-list extents, forces
 // on a single element); far beyond any physical scene.
 constexpr double kMaxCoordinate = 1e7;  // A (1 mm)
@@ -44,15 +50,6 @@ double max_action_magnitude(Dimension d) {
     case Dimension::Force: return 1e5;             // eV/A
     case Dimension::Moment: return 1e7;            // eV
     default: return 1e12;
-  }
-}
-const char* internal_unit(Dimension d) {
-  switch (d) {
-    case Dimension::Velocity: return "A/ps";
-    case Dimension::AngularVelocity: return "rad/ps";
-    case Dimension::Force: return "eV/A";
-    case Dimension::Moment: return "eV";
-    default: return "";
   }
 }
 
@@ -205,6 +202,15 @@ class Reader {
   // A key read by its effect's schema (src/effects/): its allowed values,
   // range and unit live there, once.
   std::string choice(const KeySchema& k, const std::string& def) { return str(k.name, def, k.choices); }
+  // A choice read into its enum (scene_types.hpp); `allowed` defaults to every spelling.
+  template <class E>
+  E choice(const std::string& key, E def, std::vector<std::string> allowed = names_of<E>()) {
+    return *value_named<E>(str(key, name_of(def), allowed));
+  }
+  template <class E>
+  E choice(const KeySchema& k, E def) {
+    return choice<E>(k.name, def, k.choices);
+  }
   double value(const KeySchema& k, double def) {
     return k.kind == KeySchema::Kind::Quantity ? quantity(k.name, k.dimension, def, k.lo, k.hi, k.unit)
                                                : number(k.name, def, k.lo, k.hi);
@@ -267,7 +273,7 @@ void read_tube_type(Reader& r, TubeSpec& t, const std::string& default_preset = 
 
 void read_tubes(Reader& root, Scene& sc) {
   const auto tubes = root.tables("tube");
-  if (!sc.generator.type.empty()) {
+  if (sc.generator.type != GeneratorType::None) {
     if (!tubes.empty()) root.fail("tube", "[[tube]] entries and a [generator] exclude each other");
     return;
   }
@@ -298,7 +304,7 @@ void read_tubes(Reader& root, Scene& sc) {
 
 void read_groups(Reader& root, Scene& sc) {
   const auto groups = root.tables("group");
-  if (!groups.empty() && !sc.generator.type.empty())
+  if (!groups.empty() && sc.generator.type != GeneratorType::None)
     root.fail("group", "groups name [[tube]] entries; a generator scene has none");
   for (std::size_t k = 0; k < groups.size(); ++k) {
     Reader r(*groups[k], root.file(), "group[" + std::to_string(k) + "]");
@@ -328,9 +334,10 @@ void read_groups(Reader& root, Scene& sc) {
 
 ActionSpec read_action(Reader& r, const Scene& sc) {
   ActionSpec a;
-  a.type = r.str("type", "", {"fix", "velocity", "angular_velocity", "force", "moment", "bend_loop"});
-  if (a.type.empty()) r.fail("type", "is required");
-  if (a.type == "bend_loop") {
+  if (!r.has("type")) r.fail("type", "is required: one of " + join(names_of<ActionType>()));
+  a.type = r.choice<ActionType>("type", ActionType::Fix);
+  const ActionTypeInfo& info = action_info(a.type);
+  if (info.target == ActionTypeInfo::Target::Tube) {
     const std::string tube = r.required_str("tube");
     a.tube = sc.tube_index(tube);
     if (a.tube < 0) r.fail("tube", "no tube named \"" + tube + "\"");
@@ -340,22 +347,18 @@ ActionSpec read_action(Reader& r, const Scene& sc) {
   } else {
     a.group = r.required_str("group");
     if (!sc.group(a.group)) r.fail("group", "no group named \"" + a.group + "\"");
-    if (a.type == "fix") {
-      a.dofs = r.str("dofs", "all", {"all", "translation", "rotation"});
-    } else {
-      const Dimension d = a.type == "velocity"           ? Dimension::Velocity
-                          : a.type == "angular_velocity" ? Dimension::AngularVelocity
-                          : a.type == "force"            ? Dimension::Force
-                                                         : Dimension::Moment;
+    if (a.type == ActionType::Fix) a.dofs = r.choice<DofSet>("dofs", DofSet::All);
+    if (info.has_value) {
+      const Dimension d = info.value_dimension;
       if (!r.has("value")) r.fail("value", "is required: 3 components with units");
       a.value = r.vector_quantity("value", d, {0, 0, 0});
       const double vmax = max_action_magnitude(d);
       for (int c = 0; c < 3; ++c)
         if (!(std::fabs(a.value[c]) <= vmax))
-          r.fail("value", "each component must be within +-" + fmt(vmax) + " " + internal_unit(d) + ", got " +
-                              fmt(a.value[c]) + " " + internal_unit(d));
-      a.ramp = r.str("ramp", "none", {"none", "linear", "smooth"});
+          r.fail("value", "each component must be within +-" + fmt(vmax) + " " + info.value_unit + ", got " +
+                              fmt(a.value[c]) + " " + info.value_unit);
     }
+    if (info.rampable) a.ramp = r.choice<Ramp>("ramp", Ramp::None);
   }
   r.finish();
   return a;
@@ -374,14 +377,17 @@ void read_damping(Reader& r, const Scene& sc, double& local_alpha, double& visco
 // [stage.fire] parameters. FIRE is a minimiser, so prescribed motions and
 // damping, which have no meaning there, are refused.
 void read_stage_method(Reader& r, const std::string& file, StageSpec& s) {
-  s.method = r.str("method", "dynamics", {"dynamics", "fire"});
+  s.method = r.choice<StageMethod>("method", StageMethod::Dynamics);
   const toml::table* f = r.table("fire");
-  if (f && s.method != "fire") r.fail("fire", "given but the stage's method is not \"fire\"");
-  if (s.method != "fire") return;
+  if (f && s.method != StageMethod::Fire) r.fail("fire", "given but the stage's method is not \"fire\"");
+  if (s.method != StageMethod::Fire) return;
   if (r.has("damping")) r.fail("damping", "a \"fire\" stage runs without damping (FIRE steers the velocities itself)");
+  std::string allowed;
+  for (const auto& t : kActionTypes)
+    if (t.in_fire) allowed += (allowed.empty() ? "" : ", ") + std::string(name_of(t.type));
   for (const auto& a : s.actions)
-    if (a.type != "fix" && a.type != "force" && a.type != "moment")
-      r.fail("action", "a \"fire\" stage allows only fix, force and moment actions, not \"" + a.type + "\"");
+    if (!action_info(a.type).in_fire)
+      r.fail("action", "a \"fire\" stage allows only " + allowed + " actions, not \"" + name_of(a.type) + "\"");
   if (!f) return;
   Reader fr(*f, file, r.path("fire"));
   auto& p = s.fire;
@@ -417,7 +423,7 @@ void read_stages(Reader& root, Scene& sc) {
       Reader ar(*acts[a], root.file(), r.path("action[" + std::to_string(a) + "]"));
       s.actions.push_back(read_action(ar, sc));
       // the helix path starts from the tube exactly as built
-      if (s.actions.back().type == "bend_loop" && k > 0)
+      if (s.actions.back().type == ActionType::BendLoop && k > 0)
         ar.fail("type", "bend_loop must be in the first stage: it starts from the straight tube as built");
     }
     read_stage_method(r, root.file(), s);
@@ -433,7 +439,7 @@ void read_vdw_accuracy(Reader& r, Scene& sc) {
   sc.vdw.rule = r.choice(*e.key("rule"), sc.vdw.rule);
   sc.vdw.energy = r.choice(*e.key("energy"), sc.vdw.energy);
   sc.vdw.cutoff = r.choice(*e.key("cutoff"), sc.vdw.cutoff);
-  if (r.has("taper_width") && sc.vdw.cutoff != "tapered") r.fail("taper_width", "given but cutoff is not \"tapered\"");
+  if (r.has("taper_width") && sc.vdw.cutoff != VdwCutoff::Tapered) r.fail("taper_width", "given but cutoff is not \"tapered\"");
   // upper end checked against the tube when the model is built (below cutoff - L0)
   sc.vdw.taper_width = r.value(*e.key("taper_width"), 0);
 }
@@ -465,7 +471,7 @@ void read_precision(Reader& r, Scene& sc) {
   if (n && n->is_string() && *n->value<std::string>() == "single")
     r.fail("forces", "\"single\" is not offered (float positions cannot resolve one step's motion, ~1e-5 A, at "
                      "coordinates of ~100 A); allowed: double, mixed (force laws in float, state and sums in double)");
-  sc.precision.forces = r.str("forces", "double", {"double", "mixed"});
+  sc.precision.forces = r.choice<ForcePrecision>("forces", ForcePrecision::Double);
   r.finish();
 }
 
@@ -474,7 +480,7 @@ void read_precision(Reader& r, Scene& sc) {
 void read_box(Reader& root, Scene& sc) {
   const toml::table* t = root.table("box");
   if (!t) return;
-  if (!sc.generator.type.empty()) root.fail("box", "the generator sets the box: give [box] or [generator], not both");
+  if (sc.generator.type != GeneratorType::None) root.fail("box", "the generator sets the box: give [box] or [generator], not both");
   Reader r(*t, root.file(), "box");
   BoxSpec& b = sc.box;
   b.given = true;
@@ -512,19 +518,19 @@ void read_generator(Reader& root, Scene& sc) {
   if (!t) return;
   Reader r(*t, root.file(), "generator");
   GeneratorSpec& g = sc.generator;
-  g.type = r.str("type", "", {"film", "bundle", "agglomerate"});
-  if (g.type.empty()) r.fail("type", "is required: film, bundle or agglomerate");
+  if (!r.has("type")) r.fail("type", "is required: one of " + join(names_of<GeneratorType>()));
+  g.type = r.choice<GeneratorType>("type", GeneratorType::Film);
   g.elements = r.integer("elements", 0, 100, 200000000L);
   if (!g.elements) r.fail("elements", "is required: the target element count, an integer in [100, 2e8]");
   g.seed = static_cast<unsigned long long>(r.integer("seed", 1, 0, INT64_MAX));
   g.tube.name = "generated";
   read_tube_type(r, g.tube, "paper-mwcnt");
-  const long default_tube = g.type == "bundle" ? 25 : 50;
+  const long default_tube = g.type == GeneratorType::Bundle ? 25 : 50;
   g.tube_elements = static_cast<int>(r.integer("tube_elements", default_tube, 2, 1000000));
-  if (g.type == "film") {
+  if (g.type == GeneratorType::Film) {
     g.layers = static_cast<int>(r.integer("layers", 4, 1, 10000));
     g.coverage = r.number("coverage", 0.25, 0.01, 0.5);
-  } else if (g.type == "agglomerate") {
+  } else if (g.type == GeneratorType::Agglomerate) {
     g.volume_fraction = r.number("volume_fraction", 0.02, 1e-4, 0.1);
   }
   r.finish();
@@ -683,7 +689,7 @@ void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& ba
                      geometry + ": the vdW well lies beyond the cutoff, so these tubes could only repel; with the "
                      "\"vdw\" effect the outer wall needs r > " + fmt(gap / (ratio - 2.0)) +
                          " A (e.g. (2,2), (4,0) or wider), or leave \"vdw\" out of scene.effects");
-  if (sc.vdw.cutoff != "tapered") return;
+  if (sc.vdw.cutoff != VdwCutoff::Tapered) return;
   const double room = p.cutoff - p.L0;  // the taper has to fit between the well and the cutoff
   const double width = sc.vdw.taper_width > 0 ? sc.vdw.taper_width : 0.2 * p.cutoff;
   if (width < room) return;
@@ -748,7 +754,7 @@ void check_element_coarseness(const Scene& sc, const TubeParams& p, const TubeSp
 std::vector<double> check_tube_parameters(const Scene& sc) {
   std::vector<double> spacing;
   long total = 0;
-  const bool generated = !sc.generator.type.empty();
+  const bool generated = sc.generator.type != GeneratorType::None;
   const std::size_t ntypes = generated ? 1 : sc.tubes.size();
   for (std::size_t k = 0; k < ntypes; ++k) {
     const TubeSpec& t = generated ? sc.generator.tube : sc.tubes[k];
@@ -816,12 +822,12 @@ void check_kinematic_conflicts(const Scene& sc) {
   struct Drive {
     std::size_t action;
     int tube, first, last, dofs;
-    std::string type;
+    ActionType type;
   };
   auto dof_names = [](int m) {
     std::string o;
-    if (m & 7) o += "translation";
-    if (m & 56) o += o.empty() ? "rotation" : " and rotation";
+    if (m & kDofTranslation) o += "translation";
+    if (m & kDofRotation) o += o.empty() ? "rotation" : " and rotation";
     return o;
   };
   for (std::size_t k = 0; k < sc.stages.size(); ++k) {
@@ -830,28 +836,26 @@ void check_kinematic_conflicts(const Scene& sc) {
     for (std::size_t i = 0; i < acts.size(); ++i) {
       const ActionSpec& a = acts[i];
       Drive d{i, a.tube, 0, 0, 0, a.type};
-      if (a.type == "bend_loop") {
+      const ActionTypeInfo& info = action_info(a.type);
+      if (info.load) continue;  // loads add up; they never conflict
+      d.dofs = held_dofs(a);
+      if (info.target == ActionTypeInfo::Target::Tube) {
         d.first = 0;
         d.last = sc.tubes[a.tube].elements - 1;
-        d.dofs = 63;
-      } else if (a.type == "fix" || a.type == "velocity" || a.type == "angular_velocity") {
+      } else {
         const GroupSpec* g = sc.group(a.group);
         d.tube = g->tube;
         d.first = g->first;
         d.last = g->last;
-        d.dofs = a.type == "velocity" ? 7 : a.type == "angular_velocity" ? 56
-                 : a.dofs == "all"    ? 63 : a.dofs == "translation" ? 7 : 56;
-      } else {
-        continue;  // loads add up; they never conflict
       }
       for (const Drive& o : drives) {
         const int shared = o.dofs & d.dofs;
         if (o.tube != d.tube || !shared || o.last < d.first || d.last < o.first) continue;
         throw SceneError(sc.source, "stage[" + std::to_string(k) + "].action[" + std::to_string(i) + "]",
-                         a.type + " drives the " + dof_names(shared) + " of elements " +
+                         std::string(name_of(a.type)) + " drives the " + dof_names(shared) + " of elements " +
                              std::to_string(std::max(o.first, d.first)) + ".." + std::to_string(std::min(o.last, d.last)) +
                              " of tube \"" + sc.tubes[d.tube].name + "\", which stage[" + std::to_string(k) + "].action[" +
-                             std::to_string(o.action) + "] (" + o.type +
+                             std::to_string(o.action) + "] (" + name_of(o.type) +
                              ") already drives; give each degree of freedom at most one constraint per stage");
       }
       drives.push_back(d);
@@ -911,7 +915,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       if (!find_effect(e)) r.fail("effects", "unknown effect \"" + e + "\" (known: " + effect_names() + "; see cntdem effects)");
       sc.effects.insert(e);
     }
-    sc.analysis = r.str("analysis", "none", {"none", "ring", "tube_pair", "beam", "vibration"});
+    sc.analysis = r.choice<Analysis>("analysis", Analysis::None);
     r.finish();
   } else {
     root.fail("scene", "a [scene] table with name and effects is required");
@@ -941,7 +945,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   };
   if (const toml::table* t = section("bonds")) {
     Reader r(*t, source, "bonds");
-    sc.bonds.formulation = r.choice(*find_effect("bonds")->key("formulation"), "incremental");
+    sc.bonds.formulation = r.choice(*find_effect("bonds")->key("formulation"), BondFormulation::Incremental);
     r.finish();
   }
   if (const toml::table* t = section("vdw")) {
@@ -981,7 +985,7 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (r.has("dt") && sc.time.dt <= 0) r.fail("dt", "must be > 0");
     sc.time.safety = r.number("safety", sc.time.safety, 0.01, 1.0);
     sc.time.allow_above_critical = r.boolean("allow_above_critical", false);
-    sc.time.integrator = r.str("integrator", "leapfrog", {"leapfrog", "velocity_verlet"});
+    sc.time.integrator = r.choice<Integrator>("integrator", Integrator::Leapfrog);
     r.finish();
   }
   read_stages(root, sc);
@@ -1005,13 +1009,13 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   check_coincident_tubes(sc, check_tube_parameters(sc));
   check_kinematic_conflicts(sc);
   // host analyses and the bend drive measure unwrapped, named tubes
-  if ((sc.box.any_periodic() || !sc.generator.type.empty()) && sc.analysis != "none")
+  if ((sc.box.any_periodic() || sc.generator.type != GeneratorType::None) && sc.analysis != Analysis::None)
     throw SceneError(source, "scene.analysis",
-                     "\"" + sc.analysis + "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");
+                     "\"" + std::string(name_of(sc.analysis)) + "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");
   if (sc.box.any_periodic())
     for (std::size_t k = 0; k < sc.stages.size(); ++k)
       for (std::size_t i = 0; i < sc.stages[k].actions.size(); ++i)
-        if (sc.stages[k].actions[i].type == "bend_loop")
+        if (sc.stages[k].actions[i].type == ActionType::BendLoop)
           throw SceneError(source, "stage[" + std::to_string(k) + "].action[" + std::to_string(i) + "].type",
                            "bend_loop needs an open box (no [box] periodic)");
   if (sc.has("vdw") && sc.tubes.size() > 1) {

@@ -438,11 +438,11 @@ HostSystem generate_system(const Scene& sc) {
     fail(sc, "tube_elements", std::to_string(g.tube_elements) + " elements per tube exceed generator.elements = " +
                                   std::to_string(g.elements));
   HostSystem s;
-  if (g.type == "film") generate_film(sc, p, s);
-  else if (g.type == "bundle") generate_bundle(sc, p, s);
+  if (g.type == GeneratorType::Film) generate_film(sc, p, s);
+  else if (g.type == GeneratorType::Bundle) generate_bundle(sc, p, s);
   else generate_agglomerate(sc, p, s);
   GeneratorReport& r = s.generated;
-  r.type = g.type;
+  r.type = name_of(g.type);
   r.requested = g.elements;
   r.elements = s.n;
   r.tubes = static_cast<long>(s.tubes.size());

@@ -13,7 +13,7 @@ TubeParams tube_params_for(const TubeSpec& t) {
 }
 
 HostSystem build_system(const Scene& scene) {
-  if (!scene.generator.type.empty()) return generate_system(scene);
+  if (scene.generator.type != GeneratorType::None) return generate_system(scene);
   HostSystem s;
   s.box = scene.box;
   long total = 0;
