@@ -12,12 +12,12 @@
 namespace cntdem {
 
 struct BendLoopDrive {
-  int first = 0, count = 0;   // the tube's element id range
-  double spacing = 0;         // element spacing along the straight tube, A
-  Vec3<double> center;        // centre of the straight tube, A
-  Quat<double> frame;         // tube frame: body x = tube axis (the elements' initial orientation)
-  double kappa_final = 0;     // final turning angle per arc length, 1/A
-  double rise_final = 0;      // final rise per radian of turning, A
+  int first = 0, count = 0;  // the tube's element id range
+  double spacing = 0;        // element spacing along the straight tube, A
+  Vec3<double> center;       // centre of the straight tube, A
+  Quat<double> frame;        // tube frame: body x = tube axis (the elements' initial orientation)
+  double kappa_final = 0;    // final turning angle per arc length, 1/A
+  double rise_final = 0;     // final rise per radian of turning, A
 
   // Local helix at progress lambda in [0,1]: position and orientation of the
   // element at arc length s from the tube centre (tube frame coordinates).
@@ -29,8 +29,8 @@ struct BendLoopDrive {
       ql = {1, 0, 0, 0};
       return;
     }
-    const double phi = kappa * s;               // turning angle, the helix parameter
-    const double bk = b * kappa;                // sin of the helix tilt
+    const double phi = kappa * s;                        // turning angle, the helix parameter
+    const double bk = b * kappa;                         // sin of the helix tilt
     const double a = math::sqrt(1.0 - bk * bk) / kappa;  // helix radius
     const double sh = math::sin(0.5 * phi);
     p = {a * math::sin(phi), 2.0 * a * sh * sh, b * phi};
@@ -51,8 +51,7 @@ struct BendLoopDrive {
     auto index = s.index;
     const BendLoopDrive d = *this;
     Kokkos::parallel_for(
-        "cntdem::actions::bend_loop", Kokkos::RangePolicy<ExecSpace>(first, first + count),
-        KOKKOS_LAMBDA(const int i) {
+        "cntdem::actions::bend_loop", Kokkos::RangePolicy<ExecSpace>(first, first + count), KOKKOS_LAMBDA(const int i) {
           const double sarc = (index(i) - 0.5 * (d.count - 1)) * d.spacing;
           Vec3<double> p;
           Quat<double> ql;

@@ -67,8 +67,7 @@ class BondForces {
     auto fj = force_j_, mj = moment_j_, xc = contact_;
     const BoxImage box(s.box);
     Kokkos::parallel_for(
-        label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
-        KOKKOS_LAMBDA(const int b) {
+        label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
           BondMemory m;
           m.normal = {normal(b, 0), normal(b, 1), normal(b, 2)};
@@ -86,18 +85,28 @@ class BondForces {
           k.wj = {w(j, 0), w(j, 1), w(j, 2)};
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
           m = ParallelBondIncremental::update<T>(m, k, st, dt);
-          normal(b, 0) = m.normal.x; normal(b, 1) = m.normal.y; normal(b, 2) = m.normal.z;
+          normal(b, 0) = m.normal.x;
+          normal(b, 1) = m.normal.y;
+          normal(b, 2) = m.normal.z;
           fn(b) = m.normal_force;
-          shear(b, 0) = m.shear_force.x; shear(b, 1) = m.shear_force.y; shear(b, 2) = m.shear_force.z;
+          shear(b, 0) = m.shear_force.x;
+          shear(b, 1) = m.shear_force.y;
+          shear(b, 2) = m.shear_force.z;
           tw(b) = m.twist_moment;
-          bend(b, 0) = m.bend_moment.x; bend(b, 1) = m.bend_moment.y; bend(b, 2) = m.bend_moment.z;
+          bend(b, 0) = m.bend_moment.x;
+          bend(b, 1) = m.bend_moment.y;
+          bend(b, 2) = m.bend_moment.z;
           const Vec3<double> f = ParallelBondIncremental::force_on_j(m);
           const Vec3<double> mom = ParallelBondIncremental::moment_on_j(m);
-          fj(b, 0) = f.x; fj(b, 1) = f.y; fj(b, 2) = f.z;
+          fj(b, 0) = f.x;
+          fj(b, 1) = f.y;
+          fj(b, 2) = f.z;
           xc(b, 0) = 0.5 * (k.xi.x + k.xj.x);
           xc(b, 1) = 0.5 * (k.xi.y + k.xj.y);
           xc(b, 2) = 0.5 * (k.xi.z + k.xj.z);
-          mj(b, 0) = mom.x; mj(b, 1) = mom.y; mj(b, 2) = mom.z;
+          mj(b, 0) = mom.x;
+          mj(b, 1) = mom.y;
+          mj(b, 2) = mom.z;
         });
   }
 

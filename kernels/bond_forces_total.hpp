@@ -45,8 +45,14 @@ class BondForcesTotal {
           const BondReference ref = ParallelBondTotal::form(xi, xj, Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)},
                                                             Quat<double>{q(j, 0), q(j, 1), q(j, 2), q(j, 3)});
           len(b) = ref.length;
-          fi(b, 0) = ref.frame_i.w; fi(b, 1) = ref.frame_i.x; fi(b, 2) = ref.frame_i.y; fi(b, 3) = ref.frame_i.z;
-          fj(b, 0) = ref.frame_j.w; fj(b, 1) = ref.frame_j.x; fj(b, 2) = ref.frame_j.y; fj(b, 3) = ref.frame_j.z;
+          fi(b, 0) = ref.frame_i.w;
+          fi(b, 1) = ref.frame_i.x;
+          fi(b, 2) = ref.frame_i.y;
+          fi(b, 3) = ref.frame_i.z;
+          fj(b, 0) = ref.frame_j.w;
+          fj(b, 1) = ref.frame_j.x;
+          fj(b, 2) = ref.frame_j.y;
+          fj(b, 3) = ref.frame_j.z;
         });
   }
 
@@ -71,8 +77,7 @@ class BondForcesTotal {
     auto energy = energy_;
     const PeriodicBox box = s.box;
     Kokkos::parallel_for(
-        label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds),
-        KOKKOS_LAMBDA(const int b) {
+        label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
           const Vec3<double> xi{x(i, 0), x(i, 1), x(i, 2)};
           // end j as seen from end i: the bond may cross a periodic boundary
@@ -82,17 +87,24 @@ class BondForcesTotal {
           ref.frame_i = {rfi(b, 0), rfi(b, 1), rfi(b, 2), rfi(b, 3)};
           ref.frame_j = {rfj(b, 0), rfj(b, 1), rfj(b, 2), rfj(b, 3)};
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
-          const BondResponse r = ParallelBondTotal::evaluate<T>(xi, xj, Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)},
-                                                             Quat<double>{q(j, 0), q(j, 1), q(j, 2), q(j, 3)}, ref, st);
+          const BondResponse r =
+              ParallelBondTotal::evaluate<T>(xi, xj, Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)},
+                                             Quat<double>{q(j, 0), q(j, 1), q(j, 2), q(j, 3)}, ref, st);
           // stored as force at the midpoint and moment about it, so the
           // gather's lever arms return exactly torque_j at j; at i they give
           // -torque_j - d x force_j, which equals torque_i (rotation invariance
           // of E) and balances angular momentum by construction
           const Vec3<double> half = (xj - xi) * 0.5;
           const Vec3<double> m = r.torque_j + cross(half, r.force_j);
-          fj(b, 0) = r.force_j.x; fj(b, 1) = r.force_j.y; fj(b, 2) = r.force_j.z;
-          mj(b, 0) = m.x; mj(b, 1) = m.y; mj(b, 2) = m.z;
-          xc(b, 0) = xi.x + half.x; xc(b, 1) = xi.y + half.y; xc(b, 2) = xi.z + half.z;
+          fj(b, 0) = r.force_j.x;
+          fj(b, 1) = r.force_j.y;
+          fj(b, 2) = r.force_j.z;
+          mj(b, 0) = m.x;
+          mj(b, 1) = m.y;
+          mj(b, 2) = m.z;
+          xc(b, 0) = xi.x + half.x;
+          xc(b, 1) = xi.y + half.y;
+          xc(b, 2) = xi.z + half.z;
           energy(b) = r.energy;
         });
   }

@@ -33,8 +33,12 @@ void gather_bond_loads(const SystemState<ExecSpace>& s, const typename SystemSta
           fe += fb;
           te += mb + cross(lever, fb);
         }
-        f(e, 0) += fe.x; f(e, 1) += fe.y; f(e, 2) += fe.z;
-        t(e, 0) += te.x; t(e, 1) += te.y; t(e, 2) += te.z;
+        f(e, 0) += fe.x;
+        f(e, 1) += fe.y;
+        f(e, 2) += fe.z;
+        t(e, 0) += te.x;
+        t(e, 1) += te.y;
+        t(e, 2) += te.z;
       });
 }
 

@@ -51,12 +51,15 @@ inline ChainTopology chain_topology(const int n, const std::vector<std::array<in
     const int e[2] = {bonds[b][0], bonds[b][1]};
     if (e[0] < 0 || e[0] >= n || e[1] < 0 || e[1] >= n || e[0] == e[1])
       throw std::invalid_argument("chain topology: bond " + std::to_string(b) + " joins elements " +
-                                  std::to_string(e[0]) + " and " + std::to_string(e[1]) + " (of " + std::to_string(n) + ")");
+                                  std::to_string(e[0]) + " and " + std::to_string(e[1]) + " (of " + std::to_string(n) +
+                                  ")");
     for (int end = 0; end < 2; ++end) {
       auto& a = adj[e[end]];
       const int other = e[1 - end];
-      if (a[0] < 0) a[0] = other;
-      else if (a[1] < 0) a[1] = other;
+      if (a[0] < 0)
+        a[0] = other;
+      else if (a[1] < 0)
+        a[1] = other;
       else
         throw std::invalid_argument("chain topology: element " + std::to_string(e[end]) +
                                     " has more than two bonds (a chain branches there)");

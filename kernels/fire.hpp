@@ -32,21 +32,21 @@ namespace cntdem {
 // restarts every few steps); 0.5-0.6 converged fastest. alpha_start = 0.25 as
 // in FIRE 2.0.
 struct FireParams {
-  double dt_start = 0.5;    // initial step / dt_c
-  double dt_max = 0.5;      // largest step / dt_c
-  double dt_min = 0.02;     // smallest step / dt_c
-  double alpha_start = 0.25; // initial steering
-  double f_alpha = 0.99;    // steering decay on good steps
-  double f_inc = 1.1;       // step growth on good steps
-  double f_dec = 0.5;       // step cut when P <= 0
-  int n_delay = 5;          // good steps before dt grows and alpha decays
+  double dt_start = 0.5;      // initial step / dt_c
+  double dt_max = 0.5;        // largest step / dt_c
+  double dt_min = 0.02;       // smallest step / dt_c
+  double alpha_start = 0.25;  // initial steering
+  double f_alpha = 0.99;      // steering decay on good steps
+  double f_inc = 1.1;         // step growth on good steps
+  double f_dec = 0.5;         // step cut when P <= 0
+  int n_delay = 5;            // good steps before dt grows and alpha decays
 };
 
 // Power and squared norms over the free degrees of freedom.
 struct FireSums {
-  double power = 0;           // F.v + T.w, eV/ps
-  double v2 = 0, f2 = 0;      // translations
-  double w2 = 0, t2 = 0;      // rotations
+  double power = 0;       // F.v + T.w, eV/ps
+  double v2 = 0, f2 = 0;  // translations
+  double w2 = 0, t2 = 0;  // rotations
 };
 
 template <class ExecSpace>
@@ -81,14 +81,17 @@ class FireController {
   FireController() = default;
   // dt_critical in ps scales the fractions of FireParams.
   FireController(const FireParams& p, double dt_critical)
-      : p_(p), dt_(p.dt_start * dt_critical), dt_max_(p.dt_max * dt_critical), dt_min_(p.dt_min * dt_critical),
+      : p_(p),
+        dt_(p.dt_start * dt_critical),
+        dt_max_(p.dt_max * dt_critical),
+        dt_min_(p.dt_min * dt_critical),
         alpha_(p.alpha_start) {}
 
   struct Decision {
-    double dt = 0;              // step to take, ps
-    bool stop = false;          // zero all free velocities first
+    double dt = 0;                // step to take, ps
+    bool stop = false;            // zero all free velocities first
     double mix_v = 0, mix_w = 0;  // steering: v <- (1 - alpha) v + mix_v F (likewise w with T)
-    double keep = 1;            // 1 - alpha
+    double keep = 1;              // 1 - alpha
   };
 
   Decision decide(const FireSums& s) {

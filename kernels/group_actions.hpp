@@ -26,8 +26,7 @@ void apply_group_action(const SystemState<ExecSpace>& s, const GroupAction& a, d
   const Vec3<double> val = a.value * factor;
   const double share = 1.0 / a.count;
   Kokkos::parallel_for(
-      "cntdem::actions::group", Kokkos::RangePolicy<ExecSpace>(a.first, a.first + a.count),
-      KOKKOS_LAMBDA(const int i) {
+      "cntdem::actions::group", Kokkos::RangePolicy<ExecSpace>(a.first, a.first + a.count), KOKKOS_LAMBDA(const int i) {
         const double vv[3] = {val.x, val.y, val.z};
         switch (act.kind) {
           case ActionKind::Fix:

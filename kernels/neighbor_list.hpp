@@ -32,10 +32,10 @@ namespace cntdem {
 using NeighborOffset = std::int64_t;  // index into the neighbour array
 
 struct NeighborParams {
-  double cutoff = 0;       // interaction cutoff, A
-  double skin = 0;         // Verlet skin, A
-  int exclusion_index = 0; // same-fragment pairs with |chain_pos_i - chain_pos_j| < this are excluded
-  bool pair_info = false;  // also build pair_info() (the nearest vdW rule asks for it)
+  double cutoff = 0;        // interaction cutoff, A
+  double skin = 0;          // Verlet skin, A
+  int exclusion_index = 0;  // same-fragment pairs with |chain_pos_i - chain_pos_j| < this are excluded
+  bool pair_info = false;   // also build pair_info() (the nearest vdW rule asks for it)
 };
 
 // Per neighbour-list entry k (i -> j = neighbors(k)), built with the list when asked for:
@@ -158,9 +158,10 @@ class NeighborList {
   int cells(int axis) const { return ncell_[axis]; }
   // bytes of device memory the list holds (cells, rows, build positions)
   std::size_t memory_bytes() const {
-    return x_build_.span() * sizeof(double) + (cell_of_.span() + sorted_.span() + cell_start_.span() +
-                                               cell_fill_.span() + row_count_.span() + neighbors_.span() +
-                                               pair_info_.span()) * sizeof(int) +
+    return x_build_.span() * sizeof(double) +
+           (cell_of_.span() + sorted_.span() + cell_start_.span() + cell_fill_.span() + row_count_.span() +
+            neighbors_.span() + pair_info_.span()) *
+               sizeof(int) +
            offsets_.span() * sizeof(NeighborOffset);
   }
 
@@ -191,7 +192,8 @@ class NeighborList {
       // NaN, inf or a runaway element would overflow the cell count below
       if (!(extent[d] <= 1e9 * (p_.cutoff + p_.skin)))
         throw std::runtime_error("neighbour list: the elements span " + std::to_string(extent[d]) + " A along axis " +
-                                 std::to_string(d) + " (non-finite or runaway positions); the cell list cannot cover that");
+                                 std::to_string(d) +
+                                 " (non-finite or runaway positions); the cell list cannot cover that");
     }
     // Cells of edge >= cutoff + skin, so the 27 surrounding cells hold every
     // candidate; coarser when the box is sparse, to bound memory by ~N cells.
@@ -332,9 +334,18 @@ class NeighborList {
 
   void build_rows(const S& s) {
     const int n = s.n;
-    RowWalker<Counter> wc{s.x, s.fragment, s.chain_pos, cell_of_, cell_start_, sorted_,
-                          ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
-                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), BoxImage(s.box)};
+    RowWalker<Counter> wc{s.x,
+                          s.fragment,
+                          s.chain_pos,
+                          cell_of_,
+                          cell_start_,
+                          sorted_,
+                          ncell_[0],
+                          ncell_[1],
+                          ncell_[2],
+                          p_.exclusion_index,
+                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin),
+                          BoxImage(s.box)};
     auto row_count = row_count_;
     Kokkos::parallel_for(
         "cntdem::nlist::count_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
@@ -359,19 +370,30 @@ class NeighborList {
       neighbors_ = Kokkos::View<int*, mem>();  // free the old rows before allocating the new ones
       pair_info_ = Kokkos::View<int*, mem>();
       try {
-        neighbors_ = Kokkos::View<int*, mem>(Kokkos::view_alloc("cntdem::nlist::neighbors", Kokkos::WithoutInitializing), want);
+        neighbors_ =
+            Kokkos::View<int*, mem>(Kokkos::view_alloc("cntdem::nlist::neighbors", Kokkos::WithoutInitializing), want);
       } catch (const std::exception& e) {
         throw std::runtime_error("neighbour list: cannot allocate " + std::to_string(total) + " pairs (" +
                                  std::to_string(want * sizeof(int) / 1e9) + " GB; " + std::to_string(n) +
                                  " elements, " + std::to_string(static_cast<double>(total) / n) +
                                  " per element within cutoff + skin): the configuration is too dense for this "
-                                 "device's memory (lower vdw.skin or the element count). " + e.what());
+                                 "device's memory (lower vdw.skin or the element count). " +
+                                 e.what());
       }
     }
     auto nb = neighbors_;
-    RowWalker<Writer> ww{s.x, s.fragment, s.chain_pos, cell_of_, cell_start_, sorted_,
-                         ncell_[0], ncell_[1], ncell_[2], p_.exclusion_index,
-                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin), BoxImage(s.box)};
+    RowWalker<Writer> ww{s.x,
+                         s.fragment,
+                         s.chain_pos,
+                         cell_of_,
+                         cell_start_,
+                         sorted_,
+                         ncell_[0],
+                         ncell_[1],
+                         ncell_[2],
+                         p_.exclusion_index,
+                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin),
+                         BoxImage(s.box)};
     Kokkos::parallel_for(
         "cntdem::nlist::fill_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
           Writer w{nb.data() + offsets(i)};

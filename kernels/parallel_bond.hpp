@@ -13,11 +13,11 @@ namespace cntdem {
 // What a bond remembers between steps. Forces and moments act on end j
 // (end 1); end i receives the opposite force and moment.
 struct BondMemory {
-  Vec3<double> normal;        // unit normal i -> j at the last update
-  double normal_force = 0;    // along normal, positive = compression pushes j away
-  Vec3<double> shear_force;   // in the contact plane
-  double twist_moment = 0;    // about normal
-  Vec3<double> bend_moment;   // in the contact plane
+  Vec3<double> normal;       // unit normal i -> j at the last update
+  double normal_force = 0;   // along normal, positive = compression pushes j away
+  Vec3<double> shear_force;  // in the contact plane
+  double twist_moment = 0;   // about normal
+  Vec3<double> bend_moment;  // in the contact plane
 };
 
 struct BondStiffness {
@@ -95,8 +95,9 @@ struct ParallelBondIncremental {
   KOKKOS_INLINE_FUNCTION static double energy(const BondMemory& m, const BondStiffness& s) {
     const T fn = static_cast<T>(m.normal_force), tw = static_cast<T>(m.twist_moment);
     const Vec3<T> sf = vec_cast<T>(m.shear_force), bm = vec_cast<T>(m.bend_moment);
-    return static_cast<double>(T(0.5) * (fn * fn / static_cast<T>(s.kn_area) + dot(sf, sf) / static_cast<T>(s.ks_area) +
-                                         tw * tw / static_cast<T>(s.ks_polar) + dot(bm, bm) / static_cast<T>(s.kn_bend)));
+    return static_cast<double>(T(0.5) *
+                               (fn * fn / static_cast<T>(s.kn_area) + dot(sf, sf) / static_cast<T>(s.ks_area) +
+                                tw * tw / static_cast<T>(s.ks_polar) + dot(bm, bm) / static_cast<T>(s.kn_bend)));
   }
 };
 

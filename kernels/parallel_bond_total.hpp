@@ -43,7 +43,7 @@ struct ParallelBondTotal {
   // unit vector n (any frame with first axis n would do: the in-plane
   // stiffnesses are isotropic).
   KOKKOS_INLINE_FUNCTION static Quat<double> frame_along(const Vec3<double>& n) {
-    const double c = n.x;  // e1 . n
+    const double c = n.x;                       // e1 . n
     if (c < -1.0 + 1e-12) return {0, 0, 1, 0};  // antiparallel: half turn about e2
     // (1 + e1.n, e1 x n) normalised is the half-angle quaternion of the rotation
     return normalized(Quat<double>{1.0 + c, 0.0, -n.z, n.y});

@@ -23,10 +23,10 @@ namespace cntdem {
 template <class ExecSpace>
 struct StabilityGuard {
   using Steps = Kokkos::View<long*, DeviceOf<ExecSpace>>;
-  Steps tripped;       // per element: the step at which it tripped, -1 = never
-  double v2_max = 0;   // squared speed limit, (A/ps)^2
-  double w2_max = 0;   // squared spin limit, (rad/ps)^2
-  long step = 0;       // the step being taken
+  Steps tripped;      // per element: the step at which it tripped, -1 = never
+  double v2_max = 0;  // squared speed limit, (A/ps)^2
+  double w2_max = 0;  // squared spin limit, (rad/ps)^2
+  long step = 0;      // the step being taken
 
   StabilityGuard() = default;
   StabilityGuard(int n, double v_max, double w_max)

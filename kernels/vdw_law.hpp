@@ -22,8 +22,8 @@ template <class T>
 struct VdwEq1T {
   T four_eps = 0;  // 4 eps', eV
   T A = 0, B = 0;
-  T r = 0;         // tube radius, A
-  double cutoff2 = 0;   // A^2 (compared with the double r2 of the pair loops)
+  T r = 0;             // tube radius, A
+  double cutoff2 = 0;  // A^2 (compared with the double r2 of the pair loops)
   T D_switch = 0;
   T V_sw = 0, dV_sw = 0, d2V_sw = 0;  // Eq. (1) and its derivatives at D_switch (d2V_sw: for reference)
 
@@ -31,7 +31,7 @@ struct VdwEq1T {
   KOKKOS_INLINE_FUNCTION void eq1(T D, T& V, T& dV) const {
     const T d35 = T(1.0) / (D * D * D * math::sqrt(D));  // D^-3.5
     const T d6 = D * D * D * D * D * D;
-    const T d95 = d35 / d6;                               // D^-9.5
+    const T d95 = d35 / d6;  // D^-9.5
     V = four_eps * (A * d95 - B * d35);
     dV = four_eps * (T(-9.5) * A * d95 + T(3.5) * B * d35) / D;
   }

@@ -166,8 +166,14 @@ class VdwMulti {
               const int li = link(i);
               const Vec3<double> d0 = disp(k, i);
               bool far = dot(d0, d0) >= reach2;
-              if (li & 1) { const Vec3<double> da = disp(k, chain_prev(i)); far = far || dot(da, da) >= reach2; }
-              if (li & 2) { const Vec3<double> db = disp(k, chain_next(i)); far = far || dot(db, db) >= reach2; }
+              if (li & 1) {
+                const Vec3<double> da = disp(k, chain_prev(i));
+                far = far || dot(da, da) >= reach2;
+              }
+              if (li & 2) {
+                const Vec3<double> db = disp(k, chain_next(i));
+                far = far || dot(db, db) >= reach2;
+              }
               if (far) overflow() = 1;
             }
             // i observes the line of k: term (i; k); k is also a tangent end of itself at a chain end

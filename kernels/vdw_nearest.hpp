@@ -118,7 +118,8 @@ class VdwNearest {
               fz += h * best_dz;
               e += 0.5 * V;
               const int back = NeighborPairInfo::reverse_position(info(best_k));
-              if (back != NeighborPairInfo::no_reverse()) mark(offsets(best) + back) = static_cast<unsigned char>(nc + 1);
+              if (back != NeighborPairInfo::no_reverse())
+                mark(offsets(best) + back) = static_cast<unsigned char>(nc + 1);
             }
             ++nc;
             best = -1;
@@ -225,11 +226,12 @@ class VdwNearest {
   Law law_;
   Kokkos::View<int*, mem> n_choice_;
   int capacity_ = 0;
-  Kokkos::View<double**, mem> choice_h_;    // per element and choice: h = -g/2, the force is h (x_j - x_i)
+  Kokkos::View<double**, mem> choice_h_;      // per element and choice: h = -g/2, the force is h (x_j - x_i)
   Kokkos::View<double* [3], mem> own_force_;  // per element: the sum of its choices' forces, in choice order
   Kokkos::View<double*, mem> energy_;
   Kokkos::View<int, mem> overflow_, needed_;
-  Kokkos::View<unsigned char*, mem> mark_;  // per list entry: 1 + the choice slot of the neighbour that chose this element
+  Kokkos::View<unsigned char*, mem>
+      mark_;  // per list entry: 1 + the choice slot of the neighbour that chose this element
 };
 
 }  // namespace cntdem

@@ -17,7 +17,7 @@ template <class MemSpace, class T>
 struct VdwEq2TabulatedT {
   T four_eps = 0;  // 4 eps', eV
   T A = 0, B = 0;
-  T r = 0;         // tube radius, A
+  T r = 0;  // tube radius, A
   double cutoff = 0, cutoff2 = 0;
   T D_switch = 0;  // = the table's lower end
   T inv_h = 0;     // 1 / grid spacing in D
@@ -42,7 +42,7 @@ struct VdwEq2TabulatedT {
     const T ra = coef(k, 4) + s * (coef(k, 5) + s * (coef(k, 6) + s * coef(k, 7)));
     const T da = (coef(k, 5) + s * (T(2.0) * coef(k, 6) + T(3.0) * s * coef(k, 7))) * inv_h;
     const T d35 = T(1.0) / (D * D * D * math::sqrt(D));  // D^-3.5
-    const T d95 = d35 / (D * D * D * D * D * D);          // D^-9.5
+    const T d95 = d35 / (D * D * D * D * D * D);         // D^-9.5
     const T inv_D = T(1.0) / D;
     V = four_eps * (A * d95 * rr - B * d35 * ra);
     dV = four_eps * (A * d95 * (dr - T(9.5) * rr * inv_D) - B * d35 * (da - T(3.5) * ra * inv_D));

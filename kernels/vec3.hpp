@@ -15,15 +15,35 @@ struct Vec3 {
   KOKKOS_INLINE_FUNCTION Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
   KOKKOS_INLINE_FUNCTION Vec3 operator-() const { return {-x, -y, -z}; }
   KOKKOS_INLINE_FUNCTION Vec3 operator*(T s) const { return {x * s, y * s, z * s}; }
-  KOKKOS_INLINE_FUNCTION Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  KOKKOS_INLINE_FUNCTION Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  KOKKOS_INLINE_FUNCTION Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  KOKKOS_INLINE_FUNCTION Vec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
 };
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> operator*(T s, const Vec3<T>& v) { return v * s; }
-template <class T> KOKKOS_INLINE_FUNCTION T dot(const Vec3<T>& a, const Vec3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> operator*(T s, const Vec3<T>& v) {
+  return v * s;
+}
+template <class T>
+KOKKOS_INLINE_FUNCTION T dot(const Vec3<T>& a, const Vec3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <class T> KOKKOS_INLINE_FUNCTION T norm(const Vec3<T>& a) { return math::sqrt(dot(a, a)); }
+template <class T>
+KOKKOS_INLINE_FUNCTION T norm(const Vec3<T>& a) {
+  return math::sqrt(dot(a, a));
+}
 
 template <class T>
 struct Quat {
@@ -31,33 +51,42 @@ struct Quat {
   KOKKOS_INLINE_FUNCTION Quat() : w(1), x(0), y(0), z(0) {}
   KOKKOS_INLINE_FUNCTION Quat(T a, T b, T c, T d) : w(a), x(b), y(c), z(d) {}
 };
-template <class T> KOKKOS_INLINE_FUNCTION Quat<T> operator*(const Quat<T>& a, const Quat<T>& b) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Quat<T> operator*(const Quat<T>& a, const Quat<T>& b) {
   return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
           a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
-template <class T> KOKKOS_INLINE_FUNCTION Quat<T> conj(const Quat<T>& q) { return {q.w, -q.x, -q.y, -q.z}; }
-template <class T> KOKKOS_INLINE_FUNCTION Quat<T> normalized(const Quat<T>& q) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Quat<T> conj(const Quat<T>& q) {
+  return {q.w, -q.x, -q.y, -q.z};
+}
+template <class T>
+KOKKOS_INLINE_FUNCTION Quat<T> normalized(const Quat<T>& q) {
   const T n = math::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   return {q.w / n, q.x / n, q.y / n, q.z / n};
 }
 // v' = q v q*, body vector to lab frame.
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
   const Vec3<T> u{q.x, q.y, q.z};
   const Vec3<T> t = cross(u, v) * T(2);
   return v + t * q.w + cross(u, t);
 }
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate_inverse(const Quat<T>& q, const Vec3<T>& v) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> rotate_inverse(const Quat<T>& q, const Vec3<T>& v) {
   return rotate(conj(q), v);
 }
 // Quaternion of the rotation by the rotation vector phi (axis * angle); exact for any angle.
-template <class T> KOKKOS_INLINE_FUNCTION Quat<T> quat_from_rotation_vector(const Vec3<T>& phi) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Quat<T> quat_from_rotation_vector(const Vec3<T>& phi) {
   const T angle = norm(phi);
   if (angle < T(1e-30)) return {T(1), T(0), T(0), T(0)};
   const T s = math::sin(T(0.5) * angle) / angle;
   return {math::cos(T(0.5) * angle), phi.x * s, phi.y * s, phi.z * s};
 }
 // Rotation vector (axis * angle, angle in [0, pi]) of a unit quaternion.
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotation_vector(Quat<T> q) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> rotation_vector(Quat<T> q) {
   if (q.w < T(0)) q = {-q.w, -q.x, -q.y, -q.z};
   const Vec3<T> u{q.x, q.y, q.z};
   const T s = norm(u);
@@ -67,12 +96,14 @@ template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotation_vector(Quat<T> q) {
 }
 // Rodrigues rotation of v about the unit axis k by the angle whose cosine and
 // sine are c and s.
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate_about(const Vec3<T>& v, const Vec3<T>& k, T c, T s) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> rotate_about(const Vec3<T>& v, const Vec3<T>& k, T c, T s) {
   return v * c + cross(k, v) * s + k * (dot(k, v) * (T(1) - c));
 }
 // The smallest rotation taking unit vector a to unit vector b, applied to v,
 // given k = a x b and c = a . b (exact, no trigonometry; a != -b).
-template <class T> KOKKOS_INLINE_FUNCTION Vec3<T> rotate_between(const Vec3<T>& v, const Vec3<T>& k, T c) {
+template <class T>
+KOKKOS_INLINE_FUNCTION Vec3<T> rotate_between(const Vec3<T>& v, const Vec3<T>& k, T c) {
   return v * c + cross(k, v) + k * (dot(k, v) / (T(1) + c));
 }
 

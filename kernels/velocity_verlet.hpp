@@ -46,8 +46,7 @@ void velocity_verlet_close(const SystemState<ExecSpace>& s, double dt, const Dam
   const StabilityGuard<ExecSpace> g = guard;
   Kokkos::parallel_for(
       kDamped ? "cntdem::integrate::velocity_verlet_close_damped" : "cntdem::integrate::velocity_verlet_close",
-      Kokkos::RangePolicy<ExecSpace>(0, s.n),
-      KOKKOS_LAMBDA(const int i) {
+      Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int i) {
         if (g.frozen(i)) return;
         kick<ExecSpace, kDamped>(i, 0.5 * dt, st, d);
         g.trips(i, st.dof_mask(i), st.v, st.omega);

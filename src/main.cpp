@@ -160,12 +160,14 @@ int cmd_run(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) usage_error(a + " needs a value", kRunUsage);
       return args[++i];
     };
-    if (a == "--backend") opts.backend = value();
+    if (a == "--backend")
+      opts.backend = value();
     else if (a == "--threads") {
       const std::string v = value();
       char* end = nullptr;
       const long t = std::strtol(v.c_str(), &end, 10);
-      if (*end || t < 1 || t > 4096) usage_error("--threads must be an integer in [1, 4096], got '" + v + "'", kRunUsage);
+      if (*end || t < 1 || t > 4096)
+        usage_error("--threads must be an integer in [1, 4096], got '" + v + "'", kRunUsage);
       threads = static_cast<int>(t);
     } else if (a == "--out") {
       out = value();
@@ -173,30 +175,39 @@ int cmd_run(const std::vector<std::string>& args) {
     } else if (a == "--restart") {
       opts.restart = value();
       if (opts.restart.empty()) usage_error("--restart needs a checkpoint file, got an empty name", kRunUsage);
-    }
-    else if (a == "--overwrite") opts.overwrite = true;
+    } else if (a == "--overwrite")
+      opts.overwrite = true;
     else if (a == "--checkpoint-every") {
       const std::string v = value();
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end || n < 1) usage_error("--checkpoint-every must be a positive integer, got '" + v + "'", kRunUsage);
+      if (v.empty() || *end || n < 1)
+        usage_error("--checkpoint-every must be a positive integer, got '" + v + "'", kRunUsage);
       opts.checkpoint_every = n;
-    } else if (a == "--quiet") opts.quiet = true;
-    else if (a == "--no-plots") opts.plots = false;
-    else if (a == "--profile") opts.profile = true;
-    else if (a == "--set") overrides.push_back(value());
-    else if (a.empty()) usage_error("the scene file name is empty", kRunUsage);
-    else if (a[0] == '-') usage_error("unknown option " + a, kRunUsage);
-    else if (scene_path.empty()) scene_path = a;
-    else usage_error("more than one scene given", kRunUsage);
+    } else if (a == "--quiet")
+      opts.quiet = true;
+    else if (a == "--no-plots")
+      opts.plots = false;
+    else if (a == "--profile")
+      opts.profile = true;
+    else if (a == "--set")
+      overrides.push_back(value());
+    else if (a.empty())
+      usage_error("the scene file name is empty", kRunUsage);
+    else if (a[0] == '-')
+      usage_error("unknown option " + a, kRunUsage);
+    else if (scene_path.empty())
+      scene_path = a;
+    else
+      usage_error("more than one scene given", kRunUsage);
   }
   try {
     resolve_backend(opts.backend);
     // a restart without a scene continues the scene stored in the checkpoint
-    const Scene scene = !scene_path.empty() ? load_scene_file(scene_path, overrides)
-                        : !opts.restart.empty()
-                            ? parse_scene(io::read_checkpoint(opts.restart).scene_text, opts.restart + " (its stored scene)", overrides)
-                            : builtin_ring_scene(overrides);
+    const Scene scene = !scene_path.empty()     ? load_scene_file(scene_path, overrides)
+                        : !opts.restart.empty() ? parse_scene(io::read_checkpoint(opts.restart).scene_text,
+                                                              opts.restart + " (its stored scene)", overrides)
+                                                : builtin_ring_scene(overrides);
     opts.out_dir = out.empty() ? "out/" + scene.name : out;
     initialize_kokkos(threads);
     int rc = 0;
@@ -208,14 +219,16 @@ int cmd_run(const std::vector<std::string>& args) {
         std::cerr << "cntdem: " << rec["status"].get<std::string>() << "; "
                   << (rec["interrupted"]["checkpoint"].is_null()
                           ? std::string("checkpoints are off, so it cannot be continued")
-                          : "continue it with: cntdem run --restart " + rec["interrupted"]["checkpoint"].get<std::string>() +
-                                " --out " + opts.out_dir + " (this run's files are then kept in previous.N)")
+                          : "continue it with: cntdem run --restart " +
+                                rec["interrupted"]["checkpoint"].get<std::string>() + " --out " + opts.out_dir +
+                                " (this run's files are then kept in previous.N)")
                   << "\n";
         rc = 128 + sig;
       } else if (!opts.quiet) {
         std::cout << "\nrun record: " << opts.out_dir << "/run.json\n";
-        std::cout << "element-steps/s: " << rec.value("element_steps_per_s", 0.0) << " on " << rec["backend"].get<std::string>()
-                  << " (" << rec["threads"] << " threads), wall " << rec.value("wall_time_s", 0.0) << " s\n";
+        std::cout << "element-steps/s: " << rec.value("element_steps_per_s", 0.0) << " on "
+                  << rec["backend"].get<std::string>() << " (" << rec["threads"] << " threads), wall "
+                  << rec.value("wall_time_s", 0.0) << " s\n";
         if (rec.contains("analysis")) std::cout << "analysis: " << rec["analysis"].dump(2) << "\n";
       }
     } catch (const std::exception& e) {
@@ -243,10 +256,14 @@ int cmd_generate(const std::vector<std::string>& args) {
     if (args[i] == "--set") {
       if (i + 1 >= args.size()) usage_error("--set needs a value", kGenerateUsage);
       overrides.push_back(args[++i]);
-    } else if (args[i].empty()) usage_error("the scene file name is empty", kGenerateUsage);
-    else if (args[i][0] == '-') usage_error("unknown option " + args[i], kGenerateUsage);
-    else if (scene_path.empty()) scene_path = args[i];
-    else usage_error("more than one scene given", kGenerateUsage);
+    } else if (args[i].empty())
+      usage_error("the scene file name is empty", kGenerateUsage);
+    else if (args[i][0] == '-')
+      usage_error("unknown option " + args[i], kGenerateUsage);
+    else if (scene_path.empty())
+      scene_path = args[i];
+    else
+      usage_error("more than one scene given", kGenerateUsage);
   }
   if (scene_path.empty()) usage_error("a scene file is required", kGenerateUsage);
   try {
@@ -284,14 +301,17 @@ int cmd_params(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) usage_error(args[i] + " needs a value", kParamsUsage);
       return args[++i];
     };
-    if (args[i] == "--preset") preset = value();
-    else if (args[i] == "--walls") walls = value();
+    if (args[i] == "--preset")
+      preset = value();
+    else if (args[i] == "--walls")
+      walls = value();
     else if (args[i] == "--cells") {
       const std::string v = value();
       char* end = nullptr;
       cells = static_cast<int>(std::strtol(v.c_str(), &end, 10));
       if (*end || cells < 1 || cells > 64) usage_error("--cells must be an integer in [1, 64]", kParamsUsage);
-    } else usage_error("unknown option " + args[i], kParamsUsage);
+    } else
+      usage_error("unknown option " + args[i], kParamsUsage);
   }
   try {
     TubeParams p;
@@ -344,7 +364,8 @@ int cmd_fig3(const std::vector<std::string>& args) {
     std::string why;
     if (py.empty())
       std::cerr << "warning: no python3 found (/usr/bin/python3 or in PATH); " << dir << "/fig3.png not written\n";
-    else if (run_program({py, script, path_argument(dir + "/fig3.csv"), path_argument(dir + "/fig3.png")}, false, &why) != 0)
+    else if (run_program({py, script, path_argument(dir + "/fig3.csv"), path_argument(dir + "/fig3.png")}, false,
+                         &why) != 0)
       std::cerr << "warning: plotting failed (" << script << ": " << why << "); " << dir << "/fig3.csv is complete\n";
     return 0;
   } catch (const std::exception& e) {
@@ -398,18 +419,24 @@ int cmd_bandwidth(const std::vector<std::string>& args) {
       char* end = nullptr;
       const double x = std::strtod(v.c_str(), &end);
       if (*end || !(x >= lo && x <= hi))
-        usage_error(a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'",
-                    kBandwidthUsage);
+        usage_error(
+            a + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'",
+            kBandwidthUsage);
       return x;
     };
-    if (a == "--backend") backend = value();
-    else if (a == "--mib") mib = number(1, 65536);
-    else if (a == "--reps") reps = static_cast<int>(number(1, 10000));
-    else if (a == "--threads") threads = static_cast<int>(number(1, 4096));
+    if (a == "--backend")
+      backend = value();
+    else if (a == "--mib")
+      mib = number(1, 65536);
+    else if (a == "--reps")
+      reps = static_cast<int>(number(1, 10000));
+    else if (a == "--threads")
+      threads = static_cast<int>(number(1, 4096));
     else if (a == "--out") {
       out = value();
       if (out.empty()) usage_error("--out needs a file name, got an empty one", kBandwidthUsage);
-    } else usage_error("unknown option " + a, kBandwidthUsage);
+    } else
+      usage_error("unknown option " + a, kBandwidthUsage);
   }
   try {
     const std::string b = resolve_backend(backend);
@@ -422,7 +449,8 @@ int cmd_bandwidth(const std::vector<std::string>& args) {
                   rec["device"].get<std::string>().c_str(), mib, reps);
       for (const auto& [name, m] : rec["methods"].items())
         std::printf("  %-12s %9.1f GB/s median  %9.1f GB/s best  (%.3f ms median)\n", name.c_str(),
-                    m["GB_per_s_median"].get<double>(), m["GB_per_s_best"].get<double>(), 1e3 * m["median_s"].get<double>());
+                    m["GB_per_s_median"].get<double>(), m["GB_per_s_best"].get<double>(),
+                    1e3 * m["median_s"].get<double>());
       if (!out.empty()) {
         std::ofstream f(out);
         if (!f) throw std::runtime_error("--out " + out + ": cannot write it (" + std::strerror(errno) + ")");

@@ -34,7 +34,7 @@ struct BackendNames {
 
 }  // namespace cntdem::testing
 
-#define CNTDEM_BACKEND_TEST_SUITE(Suite)                                   \
-  template <class ExecSpace>                                               \
-  class Suite : public ::testing::Test {};                                 \
+#define CNTDEM_BACKEND_TEST_SUITE(Suite)   \
+  template <class ExecSpace>               \
+  class Suite : public ::testing::Test {}; \
   TYPED_TEST_SUITE(Suite, cntdem::testing::Backends, cntdem::testing::BackendNames)

@@ -29,9 +29,9 @@ long backend_share(long n) {
 inline Scene free_tube_scene(int elements, const std::string& formulation, const std::string& time_lines,
                              long steps = 1000000) {
   return parse_paper_scene(straight_tube_toml(elements, "\"bonds\"",
-                                        "[bonds]\nformulation = \"" + formulation + "\"\n[time]\n" + time_lines +
-                                            "\n[[stage]]\nsteps = " + std::to_string(steps) + "\n"),
-                     "test");
+                                              "[bonds]\nformulation = \"" + formulation + "\"\n[time]\n" + time_lines +
+                                                  "\n[[stage]]\nsteps = " + std::to_string(steps) + "\n"),
+                           "test");
 }
 
 // Transverse velocity v0 ((s/L)^2 - 1/12) along y (zero net momentum) with the

@@ -12,8 +12,10 @@
 namespace cntdem::testing {
 
 inline std::string straight_tube_toml(int elements, const std::string& effects, const std::string& extra = "") {
-  return "[scene]\nname = \"test\"\neffects = [" + effects + "]\n"
-         "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = " + std::to_string(elements) + "\n" + extra;
+  return "[scene]\nname = \"test\"\neffects = [" + effects +
+         "]\n"
+         "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = " +
+         std::to_string(elements) + "\n" + extra;
 }
 
 // Runs every stage of the scene through the program's own run loop

@@ -100,13 +100,15 @@ struct LoadSums {
 // undamped steps from random velocities.
 template <class E>
 LoadSums load_sums(const std::string& formulation, long steps) {
-  const std::string text = std::string(
-      "[scene]\nname = \"sums\"\neffects = [\"bonds\", \"vdw\"]\n"
-      "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 12\n"
-      "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"1.3 A\", \"24.5 A\", \"0 A\"]\n"
-      "[[tube]]\nname = \"c\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"0.7 A\", \"12 A\", \"23.6 A\"]\n"
-      "direction = [0.766, 0.643, 0.0]\n[bonds]\nformulation = \"") + formulation + "\"\n[[stage]]\nsteps = " +
-      std::to_string(steps + 1) + "\n";
+  const std::string text =
+      std::string(
+          "[scene]\nname = \"sums\"\neffects = [\"bonds\", \"vdw\"]\n"
+          "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 12\n"
+          "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"1.3 A\", \"24.5 A\", \"0 A\"]\n"
+          "[[tube]]\nname = \"c\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"0.7 A\", \"12 A\", \"23.6 "
+          "A\"]\n"
+          "direction = [0.766, 0.643, 0.0]\n[bonds]\nformulation = \"") +
+      formulation + "\"\n[[stage]]\nsteps = " + std::to_string(steps + 1) + "\n";
   const Scene sc = parse_paper_scene(text, "sums.toml");
   HostSystem h = build_system(sc);
   std::mt19937 rng(3);
@@ -222,7 +224,10 @@ ObjectivityResult turn_chain(int steps) {
     x1[3 * i + 2] += 0.02 * u;      // shear in z
     const Quat<double> qi{h.q[4 * i], h.q[4 * i + 1], h.q[4 * i + 2], h.q[4 * i + 3]};
     const Quat<double> qn = normalized(quat_from_rotation_vector(Vec3<double>{0.02 * u, 0.0, 0.015 * u}) * qi);
-    q1[4 * i] = qn.w; q1[4 * i + 1] = qn.x; q1[4 * i + 2] = qn.y; q1[4 * i + 3] = qn.z;
+    q1[4 * i] = qn.w;
+    q1[4 * i + 1] = qn.x;
+    q1[4 * i + 2] = qn.y;
+    q1[4 * i + 3] = qn.z;
   }
   std::vector<double> xprev = h.x, qprev = h.q;
   auto move_to = [&](const std::vector<double>& x, const std::vector<double>& q) {
@@ -232,7 +237,9 @@ ObjectivityResult turn_chain(int steps) {
       const Quat<double> a{q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]};
       const Quat<double> b{qprev[4 * i], qprev[4 * i + 1], qprev[4 * i + 2], qprev[4 * i + 3]};
       const Vec3<double> r = rotation_vector(a * conj(b));
-      w[3 * i] = r.x / dt; w[3 * i + 1] = r.y / dt; w[3 * i + 2] = r.z / dt;
+      w[3 * i] = r.x / dt;
+      w[3 * i + 1] = r.y / dt;
+      w[3 * i + 2] = r.z / dt;
     }
     set_host(s.x, x, 3);
     set_host(s.q, q, 4);
@@ -264,7 +271,10 @@ ObjectivityResult turn_chain(int steps) {
       const Quat<double> a{h.q[4 * i], h.q[4 * i + 1], h.q[4 * i + 2], h.q[4 * i + 3]};
       const Quat<double> b{q1[4 * i], q1[4 * i + 1], q1[4 * i + 2], q1[4 * i + 3]};
       const Quat<double> qn = normalized(quat_from_rotation_vector(rotation_vector(b * conj(a)) * t) * a);
-      q[4 * i] = qn.w; q[4 * i + 1] = qn.x; q[4 * i + 2] = qn.y; q[4 * i + 3] = qn.z;
+      q[4 * i] = qn.w;
+      q[4 * i + 1] = qn.x;
+      q[4 * i + 2] = qn.y;
+      q[4 * i + 3] = qn.z;
     }
     move_to(x, q);
   }
@@ -284,9 +294,14 @@ ObjectivityResult turn_chain(int steps) {
     std::vector<double> x(3 * h.n), q(4 * h.n);
     for (int i = 0; i < h.n; ++i) {
       const Vec3<double> p = centre + rotate(R, Vec3<double>{x1[3 * i], x1[3 * i + 1], x1[3 * i + 2]} - centre);
-      x[3 * i] = p.x; x[3 * i + 1] = p.y; x[3 * i + 2] = p.z;
+      x[3 * i] = p.x;
+      x[3 * i + 1] = p.y;
+      x[3 * i + 2] = p.z;
       const Quat<double> qn = normalized(R * Quat<double>{q1[4 * i], q1[4 * i + 1], q1[4 * i + 2], q1[4 * i + 3]});
-      q[4 * i] = qn.w; q[4 * i + 1] = qn.x; q[4 * i + 2] = qn.y; q[4 * i + 3] = qn.z;
+      q[4 * i] = qn.w;
+      q[4 * i + 1] = qn.x;
+      q[4 * i + 2] = qn.y;
+      q[4 * i + 3] = qn.z;
     }
     move_to(x, q);
     magnitudes(f, m);
@@ -301,15 +316,15 @@ ObjectivityResult turn_chain(int steps) {
 // --- 4. Large deformation -----------------------------------------------------------
 
 struct StraighteningRun {
-  double bent_angle = 0;      // relative rotation of the two ends (bond) or turning angle (tube), rad
-  double bent_energy = 0;     // bond energy when released, eV
-  double final_angle = 0;     // the same after the release
+  double bent_angle = 0;   // relative rotation of the two ends (bond) or turning angle (tube), rad
+  double bent_energy = 0;  // bond energy when released, eV
+  double final_angle = 0;  // the same after the release
   double final_energy = 0;
   long release_steps = 0;
   bool finite = false;
-  double quaternion_error = 0;  // max | |q| - 1 | at the end
+  double quaternion_error = 0;             // max | |q| - 1 | at the end
   double bent_total = 0, final_total = 0;  // total energy (kinetic at full steps) at release and at the end, eV
-  long stopped_at = -1;         // step at which the stability guard stopped the run, -1 = ran to the end
+  long stopped_at = -1;                    // step at which the stability guard stopped the run, -1 = ran to the end
   std::string stop_message;
 };
 
@@ -319,18 +334,23 @@ struct StraighteningRun {
 template <class E>
 StraighteningRun bend_twist_bond(const std::string& formulation, double angle) {
   const double turn_steps = 3000;
-  const Scene probe = parse_paper_scene(straight_tube_toml(2, "\"bonds\", \"local_damping\"", "[[stage]]\nsteps = 1\n"), "p");
+  const Scene probe =
+      parse_paper_scene(straight_tube_toml(2, "\"bonds\", \"local_damping\"", "[[stage]]\nsteps = 1\n"), "p");
   const double dt = choose_time_step(probe, build_system(probe));
   char spin[64];
   std::snprintf(spin, sizeof spin, "%.17g", angle / (turn_steps * dt));
   const std::string text = straight_tube_toml(2, "\"bonds\", \"local_damping\"") +
                            "[[group]]\nname = \"a\"\ntube = \"t\"\nelements = [0, 0]\n"
                            "[[group]]\nname = \"b\"\ntube = \"t\"\nelements = [1, 1]\n"
-                           "[bonds]\nformulation = \"" + formulation + "\"\n"
+                           "[bonds]\nformulation = \"" +
+                           formulation +
+                           "\"\n"
                            "[[stage]]\nsteps = 3000\n"
                            "[[stage.action]]\ntype = \"fix\"\ngroup = \"a\"\n"
                            "[[stage.action]]\ntype = \"angular_velocity\"\ngroup = \"b\"\n"
-                           "value = [\"" + spin + " rad/ps\", \"0 rad/ps\", \"" + spin + " rad/ps\"]\n"
+                           "value = [\"" +
+                           spin + " rad/ps\", \"0 rad/ps\", \"" + spin +
+                           " rad/ps\"]\n"
                            "[[stage]]\nsteps = 40000\n";
   const Scene sc = parse_paper_scene(text, "bond.toml");
   const HostSystem h = build_system(sc);
@@ -372,11 +392,14 @@ StraighteningRun release_circle(const std::string& formulation, int elements, lo
                                 double rate) {
   char damping[96] = "";
   if (rate > 0) std::snprintf(damping, sizeof damping, "[damping]\nviscous_rate = \"%.17g 1/ps\"\n", rate);
-  const std::string text = straight_tube_toml(elements, rate > 0 ? "\"bonds\", \"viscous_damping\"" : "\"bonds\"") +
-                           "[bonds]\nformulation = \"" + formulation + "\"\n" + damping +
-                           "[[stage]]\nname = \"bend\"\nsteps = " + std::to_string(bend_steps) + "\n"
-                           "[[stage.action]]\ntype = \"bend_loop\"\ntube = \"t\"\noverlap = \"0 A\"\nlayer_gap = \"25 A\"\n"
-                           "[[stage]]\nname = \"release\"\nsteps = " + std::to_string(release_steps) + "\n";
+  const std::string text =
+      straight_tube_toml(elements, rate > 0 ? "\"bonds\", \"viscous_damping\"" : "\"bonds\"") +
+      "[bonds]\nformulation = \"" + formulation + "\"\n" + damping +
+      "[[stage]]\nname = \"bend\"\nsteps = " + std::to_string(bend_steps) +
+      "\n"
+      "[[stage.action]]\ntype = \"bend_loop\"\ntube = \"t\"\noverlap = \"0 A\"\nlayer_gap = \"25 A\"\n"
+      "[[stage]]\nname = \"release\"\nsteps = " +
+      std::to_string(release_steps) + "\n";
   const Scene sc = parse_paper_scene(text, "circle.toml");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
@@ -423,13 +446,15 @@ bool stable_at(double f, const std::string& integrator, long steps, double alpha
   const std::string effects = alpha > 0 ? "\"bonds\", \"local_damping\"" : "\"bonds\"";
   char damping[64] = "";
   if (alpha > 0) std::snprintf(damping, sizeof damping, "[damping]\nlocal_alpha = %.17g\n", alpha);
-  const Scene probe = parse_paper_scene(straight_tube_toml(30, effects, std::string(damping) + "[[stage]]\nsteps = 1\n"), "p");
+  const Scene probe =
+      parse_paper_scene(straight_tube_toml(30, effects, std::string(damping) + "[[stage]]\nsteps = 1\n"), "p");
   const double dtc = critical_time_step(build_system(probe), probe);
   char lines[160];
   std::snprintf(lines, sizeof lines, "[time]\ndt = \"%.17g fs\"\nallow_above_critical = true\nintegrator = \"%s\"\n",
                 f * dtc * 1e3, integrator.c_str());
   const Scene sc = parse_paper_scene(
-      straight_tube_toml(30, effects, std::string(damping) + lines + "[[stage]]\nsteps = " + std::to_string(steps + 1) + "\n"),
+      straight_tube_toml(30, effects,
+                         std::string(damping) + lines + "[[stage]]\nsteps = " + std::to_string(steps + 1) + "\n"),
       "dt.toml");
   HostSystem h = build_system(sc);
   std::mt19937 rng(5);
@@ -467,7 +492,7 @@ double instability_threshold(const std::string& integrator, int iterations, long
 }
 
 struct GuardStop {
-  long step = -1;            // step at which the guard fired (-1: it did not within the run)
+  long step = -1;  // step at which the guard fired (-1: it did not within the run)
   std::string message;
   bool finite_at_stop = false;
 };

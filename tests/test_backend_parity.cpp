@@ -59,8 +59,8 @@ HostSystem parity_system(const Scene& sc, double velocity_scale = 1.0, double sp
   HostSystem h = build_system(sc);
   std::mt19937 rng(31);
   std::normal_distribution<double> nd(0, 1);
-  for (auto& v : h.v) v = 3.0 * nd(rng) * velocity_scale;  // A/ps
-  for (auto& w : h.omega) w = 0.03 * nd(rng) * spin_scale; // rad/ps
+  for (auto& v : h.v) v = 3.0 * nd(rng) * velocity_scale;   // A/ps
+  for (auto& w : h.omega) w = 0.03 * nd(rng) * spin_scale;  // rad/ps
   return h;
 }
 
@@ -99,8 +99,8 @@ struct EnergyDiff {
 const char* kEnergyNames[4] = {"E_bond", "E_vdw", "E_kin", "E_total"};
 EnergyDiff energy_difference(const Thermo& a, const Thermo& b) {
   auto rel = [](double x, double y) { return std::fabs(x - y) / std::max(std::fabs(x), 1e-300); };
-  return {{rel(a.energy("bond"), b.energy("bond")), rel(a.energy("vdw"), b.energy("vdw")), rel(a.kinetic(), b.kinetic()),
-           rel(a.total(), b.total())}};
+  return {{rel(a.energy("bond"), b.energy("bond")), rel(a.energy("vdw"), b.energy("vdw")),
+           rel(a.kinetic(), b.kinetic()), rel(a.total(), b.total())}};
 }
 
 // Serial reference and its shadow, computed once for all backends.
@@ -154,8 +154,8 @@ TYPED_TEST(BackendParityWithSerial, ForcesTorquesAndEnergiesAfter1000Steps) {
   const EnergyDiff d = energy_difference(ref.final.thermo, got.final.thermo);
   const EnergyDiff s = shadow_difference();
   const Thermo& e = ref.final.thermo;
-  std::printf("[ parity   ] Serial after 1000 steps: E_bond %.6e, E_vdw %.6e, E_kin %.6e, E_total %.6e eV\n", e.energy("bond"),
-              e.energy("vdw"), e.kinetic(), e.total());
+  std::printf("[ parity   ] Serial after 1000 steps: E_bond %.6e, E_vdw %.6e, E_kin %.6e, E_total %.6e eV\n",
+              e.energy("bond"), e.energy("vdw"), e.kinetic(), e.total());
   for (int k = 0; k < 4; ++k) {
     const double bound = 1000.0 * s.e[k] + 1e-13;
     std::printf("[ parity   ] %s vs Serial after 1000 steps: %-7s %.3e relative (shadow %.3e, bound %.3e)\n",

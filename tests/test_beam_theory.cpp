@@ -22,8 +22,11 @@ std::string beam_scene(const std::string& load_type, const std::string& value) {
                                              "[[stage]]\nname = \"load\"\nsteps = 200000\nmin_steps = 2000\n"
                                              "until_max_force = \"1e-7 eV/A\"\n"
                                              "  [[stage.action]]\n  type = \"fix\"\n  group = \"clamp\"\n"
-                                             "  [[stage.action]]\n  type = \"" + load_type + "\"\n  group = \"tip\"\n"
-                                             "  value = " + value + "\n");
+                                             "  [[stage.action]]\n  type = \"" +
+                                                 load_type +
+                                                 "\"\n  group = \"tip\"\n"
+                                                 "  value = " +
+                                                 value + "\n");
 }
 
 template <class E>

@@ -49,9 +49,11 @@ TEST(ParallelBond, SmallDeformationForcesAreMinusGradient) {
     Vec3<double> e;
     (c == 0 ? e.x : c == 1 ? e.y : e.z) = h;
     const double dEdu = (ParallelBondIncremental::energy(deform(u + e, phi, T), st) -
-                         ParallelBondIncremental::energy(deform(u - e, phi, T), st)) / (2 * h);
+                         ParallelBondIncremental::energy(deform(u - e, phi, T), st)) /
+                        (2 * h);
     const double dEdp = (ParallelBondIncremental::energy(deform(u, phi + e, T), st) -
-                         ParallelBondIncremental::energy(deform(u, phi - e, T), st)) / (2 * h);
+                         ParallelBondIncremental::energy(deform(u, phi - e, T), st)) /
+                        (2 * h);
     // linear springs: exact up to the geometric nonlinearity, O(|u|/T) ~ 1e-4
     EXPECT_NEAR(fF[c], -dEdu, 1e-3 * norm(F)) << "force component " << c;
     EXPECT_NEAR(fM[c], -dEdp, 1e-3 * norm(M)) << "torque component " << c;
@@ -62,7 +64,8 @@ CNTDEM_BACKEND_TEST_SUITE(BondNewton);
 
 TYPED_TEST(BondNewton, ForcesAndTorquesBalance) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(40, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "test");
+  const Scene sc =
+      parse_paper_scene(cntdem::testing::straight_tube_toml(40, "\"bonds\"", "[[stage]]\nsteps = 1\n"), "test");
   HostSystem h = build_system(sc);
   // random velocities and spins: after some steps the bonds carry every
   // kind of load (stretch, shear, twist, bend)
@@ -80,8 +83,12 @@ TYPED_TEST(BondNewton, ForcesAndTorquesBalance) {
     const Vec3<double> f{s.force[3 * i], s.force[3 * i + 1], s.force[3 * i + 2]};
     const Vec3<double> t{s.torque[3 * i], s.torque[3 * i + 1], s.torque[3 * i + 2]};
     const Vec3<double> l = cross(x, f) + t;
-    F[0] += f.x; F[1] += f.y; F[2] += f.z;
-    L[0] += l.x; L[1] += l.y; L[2] += l.z;
+    F[0] += f.x;
+    F[1] += f.y;
+    F[2] += f.z;
+    L[0] += l.x;
+    L[1] += l.y;
+    L[2] += l.z;
     fmax = std::max(fmax, norm(f));
     lmax = std::max(lmax, norm(l));
   }

@@ -24,7 +24,9 @@ BondStiffness paper_stiffness() {
 
 Vec3<double> unit(int k) { return {k == 0 ? 1.0 : 0.0, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0}; }
 double comp(const Vec3<double>& v, int k) { return k == 0 ? v.x : k == 1 ? v.y : v.z; }
-Quat<double> turn(const Vec3<double>& phi, const Quat<double>& q) { return normalized(quat_from_rotation_vector(phi) * q); }
+Quat<double> turn(const Vec3<double>& phi, const Quat<double>& q) {
+  return normalized(quat_from_rotation_vector(phi) * q);
+}
 
 // A bond formed along a random direction with random body orientations, then
 // deformed: end j displaced by u, ends turned by phi_i, phi_j (lab).
@@ -68,13 +70,17 @@ void expect_minus_gradient(const BondCase& c, double rel, const char* what) {
       return eval(d).energy;
     };
     const double dEdxj = (energy_with([&](BondCase& d) { d.xj += unit(k) * hx; }) -
-                          energy_with([&](BondCase& d) { d.xj -= unit(k) * hx; })) / (2 * hx);
+                          energy_with([&](BondCase& d) { d.xj -= unit(k) * hx; })) /
+                         (2 * hx);
     const double dEdxi = (energy_with([&](BondCase& d) { d.xi += unit(k) * hx; }) -
-                          energy_with([&](BondCase& d) { d.xi -= unit(k) * hx; })) / (2 * hx);
+                          energy_with([&](BondCase& d) { d.xi -= unit(k) * hx; })) /
+                         (2 * hx);
     const double dEdpi = (energy_with([&](BondCase& d) { d.qi = turn(unit(k) * hr, d.qi); }) -
-                          energy_with([&](BondCase& d) { d.qi = turn(unit(k) * -hr, d.qi); })) / (2 * hr);
+                          energy_with([&](BondCase& d) { d.qi = turn(unit(k) * -hr, d.qi); })) /
+                         (2 * hr);
     const double dEdpj = (energy_with([&](BondCase& d) { d.qj = turn(unit(k) * hr, d.qj); }) -
-                          energy_with([&](BondCase& d) { d.qj = turn(unit(k) * -hr, d.qj); })) / (2 * hr);
+                          energy_with([&](BondCase& d) { d.qj = turn(unit(k) * -hr, d.qj); })) /
+                         (2 * hr);
     const double T = paper_mwcnt().spacing;  // forces compared as force x bond length
     EXPECT_NEAR(comp(r.force_j, k) * T, -dEdxj * T, rel * scale) << what << ": force on j, component " << k;
     EXPECT_NEAR(-comp(r.force_j, k) * T, -dEdxi * T, rel * scale) << what << ": force on i, component " << k;
@@ -117,7 +123,8 @@ TEST(ParallelBondTotal, LoadsBalanceLinearAndAngularMomentum) {
   std::mt19937 rng(5);
   std::normal_distribution<double> nd(0, 1);
   for (int t = 0; t < 20; ++t) {
-    const BondCase c = make_case(rng, {nd(rng), nd(rng), nd(rng)}, {nd(rng), nd(rng), nd(rng)}, {nd(rng), nd(rng), nd(rng)});
+    const BondCase c =
+        make_case(rng, {nd(rng), nd(rng), nd(rng)}, {nd(rng), nd(rng), nd(rng)}, {nd(rng), nd(rng), nd(rng)});
     const BondResponse r = eval(c);
     // about the origin: x_i x F_i + x_j x F_j + T_i + T_j = 0 (F_i = -F_j by construction)
     const Vec3<double> L = cross(c.xj - c.xi, r.force_j) + r.torque_i + r.torque_j;
@@ -130,8 +137,9 @@ TEST(ParallelBondTotal, RigidRotationLeavesEnergyAndLoadMagnitudesUnchanged) {
   std::mt19937 rng(3);
   std::normal_distribution<double> nd(0, 1);
   for (int t = 0; t < 20; ++t) {
-    const BondCase c = make_case(rng, {0.3 * nd(rng), 0.3 * nd(rng), 0.3 * nd(rng)},
-                                 {0.5 * nd(rng), 0.5 * nd(rng), 0.5 * nd(rng)}, {0.5 * nd(rng), 0.5 * nd(rng), 0.5 * nd(rng)});
+    const BondCase c =
+        make_case(rng, {0.3 * nd(rng), 0.3 * nd(rng), 0.3 * nd(rng)}, {0.5 * nd(rng), 0.5 * nd(rng), 0.5 * nd(rng)},
+                  {0.5 * nd(rng), 0.5 * nd(rng), 0.5 * nd(rng)});
     const BondResponse r0 = eval(c);
     // any rotation, up to a full turn, about a random point
     const Vec3<double> phi = Vec3<double>{nd(rng), nd(rng), nd(rng)} * (M_PI / 1.8);
@@ -213,9 +221,10 @@ CNTDEM_BACKEND_TEST_SUITE(BondTotalKernels);
 // momentum balance to round-off.
 TYPED_TEST(BondTotalKernels, ChainLoadsBalanceAndMatchTheLaw) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(30, "\"bonds\"", "[bonds]\nformulation = \"total\"\n"
-                                                                                  "[[stage]]\nsteps = 1\n"),
-                               "test");
+  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(30, "\"bonds\"",
+                                                                         "[bonds]\nformulation = \"total\"\n"
+                                                                         "[[stage]]\nsteps = 1\n"),
+                                     "test");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   ASSERT_EQ(sim.pipeline(), std::vector<std::string>{"bonds"});
@@ -227,7 +236,10 @@ TYPED_TEST(BondTotalKernels, ChainLoadsBalanceAndMatchTheLaw) {
   for (int i = 0; i < h.n; ++i) {
     for (int c = 0; c < 3; ++c) x(i, c) += 0.3 * nd(rng);
     const Quat<double> qn = turn({0.3 * nd(rng), 0.3 * nd(rng), 0.3 * nd(rng)}, {q(i, 0), q(i, 1), q(i, 2), q(i, 3)});
-    q(i, 0) = qn.w; q(i, 1) = qn.x; q(i, 2) = qn.y; q(i, 3) = qn.z;
+    q(i, 0) = qn.w;
+    q(i, 1) = qn.x;
+    q(i, 2) = qn.y;
+    q(i, 3) = qn.z;
   }
   Kokkos::deep_copy(sim.state().x, x);
   Kokkos::deep_copy(sim.state().q, q);
@@ -241,7 +253,9 @@ TYPED_TEST(BondTotalKernels, ChainLoadsBalanceAndMatchTheLaw) {
   for (const auto& b : h.bonds) {
     const int i = b[0], j = b[1];
     auto X = [&](const std::vector<double>& v, int e) { return Vec3<double>{v[3 * e], v[3 * e + 1], v[3 * e + 2]}; };
-    auto Q = [&](const std::vector<double>& v, int e) { return Quat<double>{v[4 * e], v[4 * e + 1], v[4 * e + 2], v[4 * e + 3]}; };
+    auto Q = [&](const std::vector<double>& v, int e) {
+      return Quat<double>{v[4 * e], v[4 * e + 1], v[4 * e + 2], v[4 * e + 3]};
+    };
     const BondReference ref = ParallelBondTotal::form(X(h.x, i), X(h.x, j), Q(h.q, i), Q(h.q, j));
     const BondResponse r = ParallelBondTotal::evaluate(X(s.x, i), X(s.x, j), Q(s.q, i), Q(s.q, j), ref, st);
     energy += r.energy;

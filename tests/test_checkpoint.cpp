@@ -335,7 +335,8 @@ bool same(const io::CheckpointData& a, const io::CheckpointData& b) {
       a.stage_index != b.stage_index || a.arrays.size() != b.arrays.size())
     return false;
   for (std::size_t k = 0; k < a.arrays.size(); ++k)
-    if (a.arrays[k].name != b.arrays[k].name || a.arrays[k].real != b.arrays[k].real || a.arrays[k].integer != b.arrays[k].integer)
+    if (a.arrays[k].name != b.arrays[k].name || a.arrays[k].real != b.arrays[k].real ||
+        a.arrays[k].integer != b.arrays[k].integer)
       return false;
   return true;
 }
@@ -539,8 +540,10 @@ void expect_entry_refused(const std::string& name, std::size_t flat, double valu
   io::CheckpointData c = runner_checkpoint();
   io::CheckpointArray& a = array_named(c, name);
   ASSERT_LT(flat, a.size()) << name;
-  if (a.is_integer) a.integer[flat] = static_cast<std::int64_t>(value);
-  else a.real[flat] = value;
+  if (a.is_integer)
+    a.integer[flat] = static_cast<std::int64_t>(value);
+  else
+    a.real[flat] = value;
   expect_forgery_refused(c, fragments);
 }
 
@@ -573,26 +576,32 @@ TEST(ForgedCheckpoint, BondEndOutOfRange) {
   expect_entry_refused("bond.ends", 17 * 2 + 1, 5000,
                        {"/views/bond.ends[17,1] = 5000 is not an element index (0 <= i < 36)"});
   // beyond 32 bits: would wrap to a valid index in the int View
-  expect_entry_refused("bond.ends", 3 * 2, 4294967296.0 + 5, {"/views/bond.ends[3,0] = 4294967301 is not an element index"});
+  expect_entry_refused("bond.ends", 3 * 2, 4294967296.0 + 5,
+                       {"/views/bond.ends[3,0] = 4294967301 is not an element index"});
 }
 
 TEST(ForgedCheckpoint, BondEndsOfAnotherSystem) {
   // a valid element, but not the one the scene bonds: another system
-  expect_entry_refused("bond.ends", 0, 20, {"/views/bond.ends[0,0] = 20 is not what this scene builds (0)", "a restart needs the scene"});
+  expect_entry_refused("bond.ends", 0, 20,
+                       {"/views/bond.ends[0,0] = 20 is not what this scene builds (0)", "a restart needs the scene"});
 }
 
 TEST(ForgedCheckpoint, TubeThatDoesNotExist) {
   expect_entry_refused("element.tube", 5, 7, {"/views/element.tube[5] = 7 is not a tube index (0 <= t < 3)"});
   expect_entry_refused("element.tube", 5, 2, {"/views/element.tube[5] = 2 is not what this scene builds (0)"});
-  expect_entry_refused("element.index", 30, 12, {"/views/element.index[30] = 12 is not an element index within a tube (0 <= i < 12)"});
+  expect_entry_refused("element.index", 30, 12,
+                       {"/views/element.index[30] = 12 is not an element index within a tube (0 <= i < 12)"});
 }
 
 TEST(ForgedCheckpoint, NegativeOrChangedMass) {
   expect_entry_refused("element.mass", 4, -1.0, {"/views/element.mass[4] = -1 is not a positive finite number"});
   const double m = runner_checkpoint().find("element.mass")->real[4];
-  expect_entry_refused("element.mass", 4, m * (1 + 1e-9), {"/views/element.mass[4] = ", "is not what this scene builds (" + exact_number_text(m) + " to a relative 1e-12)"});
+  expect_entry_refused("element.mass", 4, m * (1 + 1e-9),
+                       {"/views/element.mass[4] = ",
+                        "is not what this scene builds (" + exact_number_text(m) + " to a relative 1e-12)"});
   expect_entry_refused("element.inertia", 0, 0.0, {"/views/element.inertia[0] = 0 is not a positive finite number"});
-  expect_entry_refused("element.radius", 35, std::nan(""), {"/views/element.radius[35] = nan is not a positive finite number"});
+  expect_entry_refused("element.radius", 35, std::nan(""),
+                       {"/views/element.radius[35] = nan is not a positive finite number"});
   const double k = runner_checkpoint().find("bond.stiffness")->real[9];
   expect_entry_refused("bond.stiffness", 9, 2 * k, {"/views/bond.stiffness[2,1] = ", "is not what this scene builds"});
 }
@@ -601,7 +610,8 @@ TEST(ForgedCheckpoint, NonFiniteDynamicState) {
   expect_entry_refused("element.x", 3 * 3 + 1, std::nan(""), {"/views/element.x[3,1] = nan is not finite"});
   expect_entry_refused("element.v", 0, HUGE_VAL, {"/views/element.v[0,0] = inf is not finite"});
   expect_entry_refused("element.torque", 5, -HUGE_VAL, {"/views/element.torque[1,2] = -inf is not finite"});
-  expect_entry_refused("bond.incremental.shear_force", 4, std::nan(""), {"/views/bond.incremental.shear_force[1,1] = nan is not finite"});
+  expect_entry_refused("bond.incremental.shear_force", 4, std::nan(""),
+                       {"/views/bond.incremental.shear_force[1,1] = nan is not finite"});
   expect_entry_refused("vdw.neighbor_list.build_positions", 2, std::nan(""),
                        {"/views/vdw.neighbor_list.build_positions[0,2] = nan is not finite"});
 }
@@ -610,7 +620,8 @@ TEST(ForgedCheckpoint, QuaternionThatCannotBeNormalised) {
   io::CheckpointData c = runner_checkpoint();
   io::CheckpointArray& q = array_named(c, "element.q");
   for (int k = 0; k < 4; ++k) q.real[7 * 4 + k] = 0;
-  expect_forgery_refused(c, {"/views/element.q[7] = (0, 0, 0, 0) is not a unit quaternion (norm 0, must be 1 within 1e-06)"});
+  expect_forgery_refused(
+      c, {"/views/element.q[7] = (0, 0, 0, 0) is not a unit quaternion (norm 0, must be 1 within 1e-06)"});
   c = runner_checkpoint();
   array_named(c, "element.q").real[2 * 4] *= 1.001;  // off the unit sphere by far more than renormalisation leaves
   expect_forgery_refused(c, {"/views/element.q[2] = (", "is not a unit quaternion"});
@@ -621,16 +632,19 @@ TEST(ForgedCheckpoint, QuaternionThatCannotBeNormalised) {
 }
 
 TEST(ForgedCheckpoint, BadDofMask) {
-  expect_entry_refused("element.dof_mask", 2, 64, {"/views/element.dof_mask[2] = 64 is not a DOF mask of kDof* bits (0 <= v <= 63)"});
+  expect_entry_refused("element.dof_mask", 2, 64,
+                       {"/views/element.dof_mask[2] = 64 is not a DOF mask of kDof* bits (0 <= v <= 63)"});
   expect_entry_refused("element.dof_mask", 2, -1, {"/views/element.dof_mask[2] = -1 is not a DOF mask"});
 }
 
 TEST(ForgedCheckpoint, GuardTripInACheckedState) {
-  expect_entry_refused("integrator.guard_tripped", 9, 120, {"/views/integrator.guard_tripped[9] = 120 is not -1 (never tripped"});
+  expect_entry_refused("integrator.guard_tripped", 9, 120,
+                       {"/views/integrator.guard_tripped[9] = 120 is not -1 (never tripped"});
 }
 
 TEST(ForgedCheckpoint, NegativeNeighbourBuildCount) {
-  expect_entry_refused("vdw.neighbor_list.builds", 0, -3, {"/views/vdw.neighbor_list.builds[0] = -3 is not a build count (v >= 0)"});
+  expect_entry_refused("vdw.neighbor_list.builds", 0, -3,
+                       {"/views/vdw.neighbor_list.builds[0] = -3 is not a build count (v >= 0)"});
 }
 
 TEST(ForgedCheckpoint, RunAttributes) {
@@ -654,7 +668,8 @@ TEST(ForgedCheckpoint, RunAttributes) {
   expect_forgery_refused(c, {"/run@stage_index = 2 is not a stage of this scene (0 <= s < 2)"});
   c = runner_checkpoint();
   c.stage_start = 0;  // stage 2 then would have ended at step 200
-  expect_forgery_refused(c, {"/run@step = 500 does not lie in stage 1 (\"free\", 200 steps) starting at /run@stage_start = 0"});
+  expect_forgery_refused(
+      c, {"/run@step = 500 does not lie in stage 1 (\"free\", 200 steps) starting at /run@stage_start = 0"});
 }
 
 TEST(ForgedCheckpoint, IntegratorValues) {
@@ -687,12 +702,14 @@ TEST(ForgedCheckpoint, RunHistory) {
   nlohmann::json h = nlohmann::json::parse(runner_checkpoint().history);
   h.push_back(h[0]);
   c.history = h.dump();
-  expect_forgery_refused(c, {"/run/history holds 2 stage records, but a checkpoint in stage /run@stage_index = 1 follows at most 1"});
+  expect_forgery_refused(
+      c, {"/run/history holds 2 stage records, but a checkpoint in stage /run@stage_index = 1 follows at most 1"});
   // a record of another stage, a missing field, a first step past the checkpoint's stage
   h = nlohmann::json::parse(runner_checkpoint().history);
   h[0]["name"] = "free";
   c.history = h.dump();
-  expect_forgery_refused(c, {"/run/history[0] records stage \"free\" (dynamics), but stage 0 of this scene is \"push\""});
+  expect_forgery_refused(c,
+                         {"/run/history[0] records stage \"free\" (dynamics), but stage 0 of this scene is \"push\""});
   h = nlohmann::json::parse(runner_checkpoint().history);
   h[0].erase("steps");
   c.history = h.dump();
@@ -731,7 +748,8 @@ TEST(ForgedCheckpoint, TotalBondReference) {
   io::CheckpointData c = good;
   io::CheckpointArray& f = array_named(c, "bond.total.reference_frame_j");
   for (int k = 0; k < 4; ++k) f.real[4 * 3 + k] = 0;
-  expect_refused(c, "checkpoint memory: /views/bond.total.reference_frame_j[3] = (0, 0, 0, 0) is not a unit quaternion");
+  expect_refused(c,
+                 "checkpoint memory: /views/bond.total.reference_frame_j[3] = (0, 0, 0, 0) is not a unit quaternion");
   c = good;
   array_named(c, "bond.total.reference_length").real[1] = -2;
   expect_refused(c, "/views/bond.total.reference_length[1] = -2 is not a positive finite number");

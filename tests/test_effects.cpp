@@ -35,8 +35,10 @@ TEST(Effects, CatalogListsEachEffectOnceInPipelineOrder) {
       fused_seen = true;
     }
     for (const auto& k : e.keys) {
-      if (k.kind == KeySchema::Kind::Choice) EXPECT_FALSE(k.choices.empty()) << e.name << "." << k.name;
-      else EXPECT_LE(k.lo, k.hi) << e.name << "." << k.name;
+      if (k.kind == KeySchema::Kind::Choice)
+        EXPECT_FALSE(k.choices.empty()) << e.name << "." << k.name;
+      else
+        EXPECT_LE(k.lo, k.hi) << e.name << "." << k.name;
       EXPECT_FALSE(k.default_text.empty()) << e.name << "." << k.name;
     }
   }
@@ -49,7 +51,8 @@ TEST(Effects, DescriptionNamesEveryKeyWithItsRange) {
   const std::string text = describe_effects();
   for (const auto& e : effect_catalog()) {
     EXPECT_NE(text.find("\n" + e.name + " - "), std::string::npos) << e.name;
-    for (const auto& k : e.keys) EXPECT_NE(text.find("    " + k.name + ": " + k.type_text()), std::string::npos) << k.name;
+    for (const auto& k : e.keys)
+      EXPECT_NE(text.find("    " + k.name + ": " + k.type_text()), std::string::npos) << k.name;
   }
   EXPECT_NE(text.find("skin: length in [0.1, 1000] A"), std::string::npos) << text;
 }
@@ -65,8 +68,8 @@ TEST(Effects, SceneReaderEnforcesTheSchemaRanges) {
       auto scene = [&](double v) {
         std::string extra = e.name == "vdw" && k.name == "taper_width" ? "cutoff = \"tapered\"\n" : "";
         const std::string value = k.kind == KeySchema::Kind::Quantity ? "\"" + fmt(v) + " " + k.unit + "\"" : fmt(v);
-        return "[scene]\nname = \"s\"\neffects = [\"bonds\", \"" + e.name + "\"]\n[model]\npreset = \"paper\"\n" + tube +
-               "[" + e.section + "]\n" + extra + k.name + " = " + value + "\n";
+        return "[scene]\nname = \"s\"\neffects = [\"bonds\", \"" + e.name + "\"]\n[model]\npreset = \"paper\"\n" +
+               tube + "[" + e.section + "]\n" + extra + k.name + " = " + value + "\n";
       };
       const std::string where = e.section + "." + k.name;
       try {
@@ -94,7 +97,8 @@ TEST(Effects, UnknownEffectsAndSectionsOfUnlistedEffectsAreRefused) {
     parse_scene("[scene]\nname = \"s\"\neffects = [\"bonds\"]\n" + rest + "[vdw]\nskin = \"5 A\"\n", "u.toml");
     ADD_FAILURE();
   } catch (const SceneError& err) {
-    EXPECT_NE(std::string(err.what()).find("section given but effect \"vdw\" is not in scene.effects"), std::string::npos)
+    EXPECT_NE(std::string(err.what()).find("section given but effect \"vdw\" is not in scene.effects"),
+              std::string::npos)
         << err.what();
   }
   try {  // a shared section: the key's own effect must be listed
@@ -103,7 +107,8 @@ TEST(Effects, UnknownEffectsAndSectionsOfUnlistedEffectsAreRefused) {
                 "u.toml");
     ADD_FAILURE();
   } catch (const SceneError& err) {
-    EXPECT_NE(std::string(err.what()).find("'damping.viscous_rate': given but effect \"viscous_damping\""), std::string::npos)
+    EXPECT_NE(std::string(err.what()).find("'damping.viscous_rate': given but effect \"viscous_damping\""),
+              std::string::npos)
         << err.what();
   }
 }

@@ -37,14 +37,51 @@ bool is_key_line(const std::string& l) {
   return eq != std::string::npos && l.find('#') > eq && l.find('[') != 0;
 }
 
-const char* kValues[] = {"1e308", "-1e308", "1e400", "9223372036854775807", "-9223372036854775808",
-                         "99999999999999999999", "nan", "inf", "-inf", "-1", "0", "-0.0", "1", "2", "1e-300",
-                         "\"\"", "[]", "{}", "true", "false", "\"nan A\"", "\"inf fs\"", "\"1e999 A\"", "\"-5 fs\"",
-                         "\"0 fs\"", "\"1e-300 ps\"", "\"-0.0 A\"", "\"1e7 nm\"", "\"3\"", "\"10 furlong\"",
-                         "[\"0 A\", \"0 A\"]", "[nan, nan, nan]", "[1e308, 1e308, 1e308]", "[[5,5],[5,5]]",
-                         "[[0,0]]", "[[200,200],[199,0]]", "\"paper-mwcnt\"", "\"ring\"", "\"bend_loop\"",
-                         "[\"bonds\", \"vdw\", \"vdw\"]", "100000000", "\"-1 eV/A\"", "\"1e30 eV/A\""};
-const char* kUnits[] = {"A", "nm", "fs", "ps", "ns", "eV/A", "nN", "A/ps", "m/s", "rad/ps", "1/ps", "eV", "", "K", "kg"};
+const char* kValues[] = {"1e308",
+                         "-1e308",
+                         "1e400",
+                         "9223372036854775807",
+                         "-9223372036854775808",
+                         "99999999999999999999",
+                         "nan",
+                         "inf",
+                         "-inf",
+                         "-1",
+                         "0",
+                         "-0.0",
+                         "1",
+                         "2",
+                         "1e-300",
+                         "\"\"",
+                         "[]",
+                         "{}",
+                         "true",
+                         "false",
+                         "\"nan A\"",
+                         "\"inf fs\"",
+                         "\"1e999 A\"",
+                         "\"-5 fs\"",
+                         "\"0 fs\"",
+                         "\"1e-300 ps\"",
+                         "\"-0.0 A\"",
+                         "\"1e7 nm\"",
+                         "\"3\"",
+                         "\"10 furlong\"",
+                         "[\"0 A\", \"0 A\"]",
+                         "[nan, nan, nan]",
+                         "[1e308, 1e308, 1e308]",
+                         "[[5,5],[5,5]]",
+                         "[[0,0]]",
+                         "[[200,200],[199,0]]",
+                         "\"paper-mwcnt\"",
+                         "\"ring\"",
+                         "\"bend_loop\"",
+                         "[\"bonds\", \"vdw\", \"vdw\"]",
+                         "100000000",
+                         "\"-1 eV/A\"",
+                         "\"1e30 eV/A\""};
+const char* kUnits[] = {"A",   "nm",     "fs",   "ps", "ns", "eV/A", "nN", "A/ps",
+                        "m/s", "rad/ps", "1/ps", "eV", "",   "K",    "kg"};
 
 class Mutator {
  public:
@@ -55,11 +92,16 @@ class Mutator {
     std::vector<std::string> l = lines_of(text);
     if (l.empty()) return text;
     switch (pick(10)) {
-      case 0: l.erase(l.begin() + pick(l.size())); break;                     // delete a line
-      case 1: { const std::size_t i = pick(l.size()); l.insert(l.begin() + i, l[i]); break; }  // duplicate a line
+      case 0: l.erase(l.begin() + pick(l.size())); break;  // delete a line
+      case 1: {
+        const std::size_t i = pick(l.size());
+        l.insert(l.begin() + i, l[i]);
+        break;
+      }          // duplicate a line
       case 2: {  // swap the values of two keys
         std::vector<std::size_t> keys;
-        for (std::size_t i = 0; i < l.size(); ++i) if (is_key_line(l[i])) keys.push_back(i);
+        for (std::size_t i = 0; i < l.size(); ++i)
+          if (is_key_line(l[i])) keys.push_back(i);
         if (keys.size() < 2) break;
         std::string& a = l[keys[pick(keys.size())]];
         std::string& b = l[keys[pick(keys.size())]];
@@ -68,9 +110,11 @@ class Mutator {
         b = b.substr(0, b.find('=')) + va;
         break;
       }
-      case 3: case 4: {  // replace a value
+      case 3:
+      case 4: {  // replace a value
         std::vector<std::size_t> keys;
-        for (std::size_t i = 0; i < l.size(); ++i) if (is_key_line(l[i])) keys.push_back(i);
+        for (std::size_t i = 0; i < l.size(); ++i)
+          if (is_key_line(l[i])) keys.push_back(i);
         if (keys.empty()) break;
         std::string& a = l[keys[pick(keys.size())]];
         a = a.substr(0, a.find('=') + 1) + " " + kValues[pick(sizeof kValues / sizeof *kValues)];
@@ -92,7 +136,9 @@ class Mutator {
       case 7: return join(l).substr(0, pick(text.size()));  // truncated
       case 8: {  // duplicate a section (header and the lines up to the next one)
         std::vector<std::size_t> heads;
-        for (std::size_t i = 0; i < l.size(); ++i) if (!l[i].empty() && l[i].find('[') != std::string::npos && l[i].find('=') == std::string::npos) heads.push_back(i);
+        for (std::size_t i = 0; i < l.size(); ++i)
+          if (!l[i].empty() && l[i].find('[') != std::string::npos && l[i].find('=') == std::string::npos)
+            heads.push_back(i);
         if (heads.empty()) break;
         const std::size_t h = heads[pick(heads.size())];
         std::size_t e = h + 1;
@@ -108,7 +154,8 @@ class Mutator {
         if (q2 != std::string::npos && l[i].find('"', q2 + 1) != std::string::npos) {
           const auto end = l[i].find('"', q2 + 1);
           const auto sp = l[i].rfind(' ', end);
-          if (sp != std::string::npos && sp > q2) l[i] = l[i].substr(0, sp + 1) + kUnits[pick(sizeof kUnits / sizeof *kUnits)] + l[i].substr(end);
+          if (sp != std::string::npos && sp > q2)
+            l[i] = l[i].substr(0, sp + 1) + kUnits[pick(sizeof kUnits / sizeof *kUnits)] + l[i].substr(end);
         }
         break;
       }

@@ -21,14 +21,16 @@ using namespace cntdem;
 namespace {
 
 Scene generator_scene(const std::string& type, long elements, unsigned long long seed, const std::string& extra = "") {
-  const std::string text = "[scene]\nname = \"g\"\neffects = [\"bonds\", \"vdw\", \"local_damping\"]\n"
-                           "[generator]\ntype = \"" + type + "\"\nelements = " + std::to_string(elements) +
-                           "\nseed = " + std::to_string(seed) + "\npreset = \"paper-mwcnt\"\n" + extra +
-                           "[[stage]]\nsteps = 1\n";
+  const std::string text =
+      "[scene]\nname = \"g\"\neffects = [\"bonds\", \"vdw\", \"local_damping\"]\n"
+      "[generator]\ntype = \"" +
+      type + "\"\nelements = " + std::to_string(elements) + "\nseed = " + std::to_string(seed) +
+      "\npreset = \"paper-mwcnt\"\n" + extra + "[[stage]]\nsteps = 1\n";
   return parse_paper_scene(text, "generator-test.toml");
 }
 
-HostSystem generate(const std::string& type, long elements, unsigned long long seed = 7, const std::string& extra = "") {
+HostSystem generate(const std::string& type, long elements, unsigned long long seed = 7,
+                    const std::string& extra = "") {
   return build_system(generator_scene(type, elements, seed, extra));
 }
 
@@ -89,8 +91,10 @@ TEST(Generators, ElementsInsideTheBoxAndBondsOneSpacingLong) {
       for (int c = 0; c < 3; ++c) {
         const double x = h.x[3 * i + c];
         ASSERT_GE(x, h.box.lo[c]) << type << " element " << i;
-        if (h.box.periodic[c]) ASSERT_LT(x, h.box.hi[c]) << type << " element " << i;
-        else ASSERT_LE(x, h.box.hi[c]) << type << " element " << i;
+        if (h.box.periodic[c])
+          ASSERT_LT(x, h.box.hi[c]) << type << " element " << i;
+        else
+          ASSERT_LE(x, h.box.hi[c]) << type << " element " << i;
       }
     const double T = h.types.at(0).spacing;
     ASSERT_EQ(h.bonds.size(), static_cast<std::size_t>(h.n) - h.tubes.size());
@@ -188,8 +192,8 @@ TEST(Generators, ImpossibleSizesAreRefusedNamingTheKey) {
       EXPECT_NE(std::string(e.what()).find("'generator." + key + "'"), std::string::npos) << e.what();
     }
   };
-  expect("film", 150, "", "elements");                        // 3 tubes for 4 layers
-  expect("film", 1000, "tube_elements = 200\n", "elements");  // box side shorter than a tube
-  expect("bundle", 400, "", "elements");                      // 16 columns < 6 x 6
+  expect("film", 150, "", "elements");                              // 3 tubes for 4 layers
+  expect("film", 1000, "tube_elements = 200\n", "elements");        // box side shorter than a tube
+  expect("bundle", 400, "", "elements");                            // 16 columns < 6 x 6
   expect("bundle", 5000, "tube_elements = 10\n", "tube_elements");  // z edge < 2 (cutoff + skin)
 }

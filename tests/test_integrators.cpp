@@ -72,7 +72,8 @@ TYPED_TEST(VelocityVerlet, SecondOrderConvergence) {
   for (int k = 0; k + 2 < 4; ++k) {
     const double rx = max_abs_diff(runs[k].x, runs[k + 1].x) / max_abs_diff(runs[k + 1].x, runs[k + 2].x);
     const double rv = max_abs_diff(runs[k].v, runs[k + 1].v) / max_abs_diff(runs[k + 1].v, runs[k + 2].v);
-    const double rw = max_abs_diff(runs[k].omega, runs[k + 1].omega) / max_abs_diff(runs[k + 1].omega, runs[k + 2].omega);
+    const double rw =
+        max_abs_diff(runs[k].omega, runs[k + 1].omega) / max_abs_diff(runs[k + 1].omega, runs[k + 2].omega);
     EXPECT_NEAR(rx, 4.0, 0.4) << "positions, refinement " << k;
     EXPECT_NEAR(rv, 4.0, 0.4) << "velocities, refinement " << k;
     EXPECT_NEAR(rw, 4.0, 0.4) << "spins, refinement " << k;
@@ -82,18 +83,21 @@ TYPED_TEST(VelocityVerlet, SecondOrderConvergence) {
 TEST(SceneKeys, IntegratorFormulationAndFireAreValidated) {
   const std::string base = straight_tube_toml(5, "\"bonds\"");
   EXPECT_THROW(parse_paper_scene(base + "[time]\nintegrator = \"rk4\"\n[[stage]]\nsteps = 1\n", "t.toml"), SceneError);
-  EXPECT_THROW(parse_paper_scene(base + "[bonds]\nformulation = \"exact\"\n[[stage]]\nsteps = 1\n", "t.toml"), SceneError);
+  EXPECT_THROW(parse_paper_scene(base + "[bonds]\nformulation = \"exact\"\n[[stage]]\nsteps = 1\n", "t.toml"),
+               SceneError);
   EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"cg\"\n", "t.toml"), SceneError);
   // FIRE parameters only for FIRE stages, in range, known keys
   EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\n[stage.fire]\ndt_max = 1.0\n", "t.toml"), SceneError);
-  EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 5.0\n", "t.toml"),
-               SceneError);
+  EXPECT_THROW(
+      parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 5.0\n", "t.toml"),
+      SceneError);
   EXPECT_THROW(parse_paper_scene(base + "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\nbeta = 1\n", "t.toml"),
                SceneError);
-  const Scene ok = parse_paper_scene(base +
-                                   "[time]\nintegrator = \"velocity_verlet\"\n[bonds]\nformulation = \"total\"\n"
-                                   "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 0.9\nn_delay = 3\n",
-                               "t.toml");
+  const Scene ok =
+      parse_paper_scene(base +
+                            "[time]\nintegrator = \"velocity_verlet\"\n[bonds]\nformulation = \"total\"\n"
+                            "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.fire]\ndt_max = 0.9\nn_delay = 3\n",
+                        "t.toml");
   EXPECT_EQ(ok.time.integrator, Integrator::VelocityVerlet);
   EXPECT_EQ(ok.bonds.formulation, BondFormulation::Total);
   EXPECT_EQ(ok.stages[0].method, StageMethod::Fire);
@@ -102,13 +106,13 @@ TEST(SceneKeys, IntegratorFormulationAndFireAreValidated) {
   // a FIRE stage takes no damping and no prescribed motion
   const std::string grp = "[[group]]\nname = \"g\"\ntube = \"t\"\nelements = [0, 0]\n";
   EXPECT_THROW(parse_paper_scene(straight_tube_toml(5, "\"bonds\", \"local_damping\"") +
-                               "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.damping]\nlocal_alpha = 0.5\n",
-                           "t.toml"),
+                                     "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[stage.damping]\nlocal_alpha = 0.5\n",
+                                 "t.toml"),
                SceneError);
   EXPECT_THROW(parse_paper_scene(base + grp +
-                               "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[[stage.action]]\ntype = \"velocity\"\n"
-                               "group = \"g\"\nvalue = [\"1 A/ps\", \"0 A/ps\", \"0 A/ps\"]\n",
-                           "t.toml"),
+                                     "[[stage]]\nsteps = 1\nmethod = \"fire\"\n[[stage.action]]\ntype = \"velocity\"\n"
+                                     "group = \"g\"\nvalue = [\"1 A/ps\", \"0 A/ps\", \"0 A/ps\"]\n",
+                                 "t.toml"),
                SceneError);
 }
 
@@ -120,13 +124,17 @@ namespace {
 // relaxed for `steps` steps with damped dynamics or FIRE; returns the
 // residual and the mean spacing error.
 template <class E>
-double relax_two_tubes(const std::string& formulation, const std::string& stage_lines, long steps, double& spacing_error) {
+double relax_two_tubes(const std::string& formulation, const std::string& stage_lines, long steps,
+                       double& spacing_error) {
   const std::string text =
       "[scene]\nname = \"two\"\neffects = [\"bonds\", \"vdw\", \"local_damping\"]\n"
       "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 21\n"
       "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 21\ncenter = [\"0 A\", \"30 A\", \"0 A\"]\n"
-      "[bonds]\nformulation = \"" + formulation + "\"\n[vdw]\nskin = \"5 A\"\n[damping]\nlocal_alpha = 0.7\n"
-      "[[stage]]\nsteps = " + std::to_string(steps) + "\n" + stage_lines;
+      "[bonds]\nformulation = \"" +
+      formulation +
+      "\"\n[vdw]\nskin = \"5 A\"\n[damping]\nlocal_alpha = 0.7\n"
+      "[[stage]]\nsteps = " +
+      std::to_string(steps) + "\n" + stage_lines;
   const Scene sc = parse_paper_scene(text, "two.toml");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
@@ -147,8 +155,11 @@ double relax_loaded_beam(const std::string& formulation, const std::string& stag
       "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = 21\n"
       "[[group]]\nname = \"clamp\"\ntube = \"t\"\nelements = [0, 0]\n"
       "[[group]]\nname = \"tip\"\ntube = \"t\"\nelements = [-1, -1]\n"
-      "[bonds]\nformulation = \"" + formulation + "\"\n[damping]\nlocal_alpha = 0.7\n"
-      "[[stage]]\nsteps = " + std::to_string(steps) + "\n" + stage_lines +
+      "[bonds]\nformulation = \"" +
+      formulation +
+      "\"\n[damping]\nlocal_alpha = 0.7\n"
+      "[[stage]]\nsteps = " +
+      std::to_string(steps) + "\n" + stage_lines +
       "[[stage.action]]\ntype = \"fix\"\ngroup = \"clamp\"\n"
       "[[stage.action]]\ntype = \"force\"\ngroup = \"tip\"\nvalue = [\"0 eV/A\", \"0.5 eV/A\", \"0.2 eV/A\"]\n"
       "[[stage.action]]\ntype = \"moment\"\ngroup = \"tip\"\nvalue = [\"20 eV\", \"10 eV\", \"0 eV\"]\n";
@@ -179,9 +190,10 @@ TYPED_TEST(Fire, RelaxesTwoTubesFurtherThanDampedDynamicsInTheSameSteps) {
     const long steps = 3000;
     const double r_damped = relax_two_tubes<TypeParam>(f, "", steps, err_damped);
     const double r_fire = relax_two_tubes<TypeParam>(f, "method = \"fire\"\n", steps, err_fire);
-    std::printf("[ two tubes, %s bonds, %ld steps ] residual: damped %.3e, FIRE %.3e eV/A; spacing error: damped "
-                "%.2e, FIRE %.2e\n",
-                f, steps, r_damped, r_fire, err_damped, err_fire);
+    std::printf(
+        "[ two tubes, %s bonds, %ld steps ] residual: damped %.3e, FIRE %.3e eV/A; spacing error: damped "
+        "%.2e, FIRE %.2e\n",
+        f, steps, r_damped, r_fire, err_damped, err_fire);
     EXPECT_LT(r_fire, 0.1 * r_damped) << f;
     EXPECT_LT(err_fire, 1e-4) << f;
   }

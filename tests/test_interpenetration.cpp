@@ -21,10 +21,11 @@ constexpr double kBoltzmann_eV_K = 8.617333262e-5;  // CODATA 2018 (exact)
 double thermal_speed(double mass_amu, double T) { return std::sqrt(kBoltzmann_eV_K * T / mass_amu * kAccel); }
 
 std::string two_tubes(const std::string& b_center, const std::string& b_direction, const std::string& damping = "") {
-  return "[scene]\nname = \"case6\"\neffects = [\"bonds\", \"vdw\"" + std::string(damping.empty() ? "" : ", \"local_damping\"") +
+  return "[scene]\nname = \"case6\"\neffects = [\"bonds\", \"vdw\"" +
+         std::string(damping.empty() ? "" : ", \"local_damping\"") +
          "]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 21\n"
-         "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 21\ncenter = " + b_center +
-         "\ndirection = " + b_direction + "\n" + damping + "[[stage]]\nsteps = 1000000\n";
+         "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 21\ncenter = " +
+         b_center + "\ndirection = " + b_direction + "\n" + damping + "[[stage]]\nsteps = 1000000\n";
 }
 
 // Smallest centre distance between an element of tube a and one of tube b.
@@ -94,8 +95,8 @@ CNTDEM_BACKEND_TEST_SUITE(Interpenetration);
 // Relaxed with PFC local damping (how a scene with created overlaps is
 // settled), they are pushed out of each other into adhesive contact.
 TYPED_TEST(Interpenetration, CrossingTubesArePushedApartWithFiniteForces) {
-  const Scene sc = parse_paper_scene(two_tubes("[\"0 A\", \"0 A\", \"5 A\"]", "[0.0, 1.0, 0.0]", "[damping]\nlocal_alpha = 0.7\n"),
-                               "crossing");
+  const Scene sc = parse_paper_scene(
+      two_tubes("[\"0 A\", \"0 A\", \"5 A\"]", "[0.0, 1.0, 0.0]", "[damping]\nlocal_alpha = 0.7\n"), "crossing");
   const HostSystem h = build_system(sc);
   const double r = h.types[0].tube_radius;
   Simulation<TypeParam> sim(sc, h);
@@ -120,10 +121,11 @@ TYPED_TEST(Interpenetration, CrossingTubesArePushedApartWithFiniteForces) {
   const HostState s = sim.download();
   const double D_end = min_gap(s, 21) / r - 2.0;
   EXPECT_GT(D_end, 0.25) << "still overlapping";  // out of the core
-  EXPECT_LT(sim.thermo().energy("vdw"), 0.0);        // and held in adhesive contact
-  std::printf("crossing, damped: start D = %.3f, max |F| = %.3g eV/A (core %.3g per pair), after %ld steps D = %.3f, "
-              "E_vdw %.3f eV\n",
-              min_gap(s0, 21) / r - 2.0, t.max_force, f_core, t.steps, D_end, sim.thermo().energy("vdw"));
+  EXPECT_LT(sim.thermo().energy("vdw"), 0.0);     // and held in adhesive contact
+  std::printf(
+      "crossing, damped: start D = %.3f, max |F| = %.3g eV/A (core %.3g per pair), after %ld steps D = %.3f, "
+      "E_vdw %.3f eV\n",
+      min_gap(s0, 21) / r - 2.0, t.max_force, f_core, t.steps, D_end, sim.thermo().energy("vdw"));
 }
 
 // The same crossing undamped, at three depths: the overlap energy (bounded
@@ -131,7 +133,8 @@ TYPED_TEST(Interpenetration, CrossingTubesArePushedApartWithFiniteForces) {
 // other's range finite.
 TYPED_TEST(Interpenetration, UndampedCrossingSeparatesFinite) {
   for (const char* z : {"5 A", "10 A", "18 A"}) {
-    const Scene sc = parse_paper_scene(two_tubes(std::string("[\"0 A\", \"0 A\", \"") + z + "\"]", "[0.0, 1.0, 0.0]"), z);
+    const Scene sc =
+        parse_paper_scene(two_tubes(std::string("[\"0 A\", \"0 A\", \"") + z + "\"]", "[0.0, 1.0, 0.0]"), z);
     const HostSystem h = build_system(sc);
     const double cutoff = h.types[0].cutoff;
     Simulation<TypeParam> sim(sc, h);
@@ -147,7 +150,8 @@ TYPED_TEST(Interpenetration, UndampedCrossingSeparatesFinite) {
     }
     EXPECT_GE(gap, cutoff) << z << ": did not separate in " << k << " steps";
     const double e1 = sim.thermo().total();
-    std::printf("crossing at z = %s, undamped: separated beyond the cutoff after %ld steps, E %.4g -> %.4g eV\n", z, k, e0, e1);
+    std::printf("crossing at z = %s, undamped: separated beyond the cutoff after %ld steps, E %.4g -> %.4g eV\n", z, k,
+                e0, e1);
   }
 }
 
@@ -174,15 +178,17 @@ TYPED_TEST(Interpenetration, HeadOnImpactAtTenTimesThermalSpeed) {
     const char* name;
     const char* direction;
     double times_thermal;
-  } cases[] = {{"crossed", "[0.0, 1.0, 0.0]", 10}, {"parallel", "[1.0, 0.0, 0.0]", 10}, {"crossed-fast", "[0.0, 1.0, 0.0]", 100}};
+  } cases[] = {{"crossed", "[0.0, 1.0, 0.0]", 10},
+               {"parallel", "[1.0, 0.0, 0.0]", 10},
+               {"crossed-fast", "[0.0, 1.0, 0.0]", 100}};
   for (const Case& c : cases) {
     const Scene sc = parse_paper_scene(two_tubes("[\"0 A\", \"0 A\", \"60 A\"]", c.direction), c.name);
     HostSystem h = build_system(sc);
     const double r = h.types[0].tube_radius, cutoff = h.types[0].cutoff;
     const double v = c.times_thermal * thermal_speed(h.types[0].mass, 300.0);
     if (c.times_thermal == 10) ASSERT_NEAR(v, 2.943, 0.01);  // A/ps (294 m/s)
-    for (int i = 0; i < 21; ++i) h.v[3 * i + 2] = +v;   // a moves up
-    for (int j = 21; j < 42; ++j) h.v[3 * j + 2] = -v;  // b moves down
+    for (int i = 0; i < 21; ++i) h.v[3 * i + 2] = +v;        // a moves up
+    for (int j = 21; j < 42; ++j) h.v[3 * j + 2] = -v;       // b moves down
     Simulation<TypeParam> sim(sc, h);
     sim.begin_stage(sc.stages[0]);
     double gap_min = 1e300, fmax = 0, gap = 60;
@@ -208,8 +214,9 @@ TYPED_TEST(Interpenetration, HeadOnImpactAtTenTimesThermalSpeed) {
     const HostState s = sim.download();
     EXPECT_GT(relative_vz(s, 21), 0.0) << c.name << ": not moving apart";
     if (c.times_thermal > 10) EXPECT_LT(D_min, sc.vdw.core_switch_D) << "the fast impact should reach the core";
-    std::printf("%s impact at %.3f A/ps each: min D = %.3f (core below %.2f), max |F| = %.3g eV/A, rebound after %ld steps, "
-                "relative v_z %.3f A/ps\n",
-                c.name, v, D_min, sc.vdw.core_switch_D, fmax, k, relative_vz(s, 21));
+    std::printf(
+        "%s impact at %.3f A/ps each: min D = %.3f (core below %.2f), max |F| = %.3g eV/A, rebound after %ld steps, "
+        "relative v_z %.3f A/ps\n",
+        c.name, v, D_min, sc.vdw.core_switch_D, fmax, k, relative_vz(s, 21));
   }
 }

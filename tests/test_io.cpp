@@ -128,7 +128,7 @@ struct FrameData {
 };
 
 class IoTest : public ::testing::Test {
-protected:
+ protected:
   void SetUp() override {
     std::string tmpl = (fs::temp_directory_path() / "cntdem_io_XXXXXX").string();
     ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
@@ -148,8 +148,7 @@ protected:
       h5.write_frame(fd.frame);
       xdmf.add_frame(fd.frame.step, fd.frame.time);
       dump.write_frame(fd.frame);
-      h5.write_observables(fd.frame.step, fd.frame.time,
-                           {{"E_bond", 1.0 + f}, {"E_total", -2.0 * f}}, {"eV", "eV"});
+      h5.write_observables(fd.frame.step, fd.frame.time, {{"E_bond", 1.0 + f}, {"E_total", -2.0 * f}}, {"eV", "eV"});
       log.write(fd.frame.step, {fd.frame.time, -2.0 * f});
     }
     xdmf.flush();  // as a run does at its end
@@ -172,8 +171,7 @@ TEST_F(IoTest, H5mdLayoutAndValues) {
   EXPECT_EQ(string_attr(file, "/h5md/creator", "version"), "0.1.0");
   EXPECT_NE(string_attr(file, "/h5md/author", "name"), "<missing>");
   EXPECT_EQ(int_attr(file, "/particles/tubes/box", "dimension"), (std::vector<int>{3}));
-  EXPECT_EQ(read<double>(file, "/particles/tubes/box/edges", H5T_NATIVE_DOUBLE),
-            (std::vector<double>{5, 7, 9}));
+  EXPECT_EQ(read<double>(file, "/particles/tubes/box/edges", H5T_NATIVE_DOUBLE), (std::vector<double>{5, 7, 9}));
   {
     Id a{H5Aopen_by_name(file, "/particles/tubes/box", "boundary", H5P_DEFAULT, H5P_DEFAULT)};
     Id t{H5Aget_type(a)};
@@ -183,16 +181,14 @@ TEST_F(IoTest, H5mdLayoutAndValues) {
     for (int k = 0; k < 3; ++k) EXPECT_STREQ(&buf[k * w], "none");
   }
 
-  const std::pair<const char*, hsize_t> elements[] = {
-      {"position", 3}, {"velocity", 3}, {"orientation", 4},
-      {"angular_velocity", 3}, {"force", 3}, {"axis", 3}};
+  const std::pair<const char*, hsize_t> elements[] = {{"position", 3},         {"velocity", 3}, {"orientation", 4},
+                                                      {"angular_velocity", 3}, {"force", 3},    {"axis", 3}};
   for (const auto& [name, dim] : elements) {
     const std::string g = std::string("/particles/tubes/") + name;
     EXPECT_EQ(dims(file, (g + "/value").c_str()), (std::vector<hsize_t>{3, kN, dim})) << name;
-    EXPECT_EQ(read<long>(file, (g + "/step").c_str(), H5T_NATIVE_LONG),
-              (std::vector<long>{0, 10, 20})) << name;
-    EXPECT_EQ(read<double>(file, (g + "/time").c_str(), H5T_NATIVE_DOUBLE),
-              (std::vector<double>{0.0, 0.01, 0.02})) << name;
+    EXPECT_EQ(read<long>(file, (g + "/step").c_str(), H5T_NATIVE_LONG), (std::vector<long>{0, 10, 20})) << name;
+    EXPECT_EQ(read<double>(file, (g + "/time").c_str(), H5T_NATIVE_DOUBLE), (std::vector<double>{0.0, 0.01, 0.02}))
+        << name;
     EXPECT_EQ(string_attr(file, (g + "/time").c_str(), "unit"), "ps");
   }
   EXPECT_EQ(string_attr(file, "/particles/tubes/position/value", "unit"), "Angstrom");
@@ -200,8 +196,7 @@ TEST_F(IoTest, H5mdLayoutAndValues) {
   EXPECT_EQ(string_attr(file, "/particles/tubes/angular_velocity/value", "unit"), "rad ps-1");
   EXPECT_EQ(string_attr(file, "/particles/tubes/force/value", "unit"), "eV Angstrom-1");
   EXPECT_EQ(string_attr(file, "/particles/tubes/orientation/value", "unit"), "<missing>");
-  EXPECT_NE(string_attr(file, "/particles/tubes/orientation/value", "convention").find("(w,x,y,z)"),
-            std::string::npos);
+  EXPECT_NE(string_attr(file, "/particles/tubes/orientation/value", "convention").find("(w,x,y,z)"), std::string::npos);
 
   const auto x = read<double>(file, "/particles/tubes/position/value", H5T_NATIVE_DOUBLE);
   const FrameData last(2);
@@ -216,18 +211,15 @@ TEST_F(IoTest, H5mdLayoutAndValues) {
     EXPECT_NEAR(axis[3 * i + 2], 0.0, 1e-12) << i;
   }
 
-  EXPECT_EQ(read<long>(file, "/particles/tubes/id", H5T_NATIVE_LONG),
-            (std::vector<long>{0, 1, 2, 3, 4}));
-  EXPECT_EQ(read<int>(file, "/particles/tubes/species", H5T_NATIVE_INT),
-            (std::vector<int>{0, 0, 0, 1, 1}));
+  EXPECT_EQ(read<long>(file, "/particles/tubes/id", H5T_NATIVE_LONG), (std::vector<long>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(read<int>(file, "/particles/tubes/species", H5T_NATIVE_INT), (std::vector<int>{0, 0, 0, 1, 1}));
   EXPECT_EQ(read<double>(file, "/particles/tubes/radius", H5T_NATIVE_DOUBLE),
             (std::vector<double>{10, 11, 12, 13, 14}));
   EXPECT_EQ(string_attr(file, "/particles/tubes/radius", "unit"), "Angstrom");
   EXPECT_EQ(string_attr(file, "/particles/tubes/tube_radius", "unit"), "Angstrom");
 
   EXPECT_EQ(dims(file, "/connectivity/bonds"), (std::vector<hsize_t>{2, 2}));
-  EXPECT_EQ(read<long>(file, "/connectivity/bonds", H5T_NATIVE_LONG),
-            (std::vector<long>{0, 1, 1, 2}));
+  EXPECT_EQ(read<long>(file, "/connectivity/bonds", H5T_NATIVE_LONG), (std::vector<long>{0, 1, 1, 2}));
   {
     Id a{H5Aopen_by_name(file, "/connectivity/bonds", "particles_group", H5P_DEFAULT, H5P_DEFAULT)};
     hobj_ref_t ref;
@@ -238,12 +230,9 @@ TEST_F(IoTest, H5mdLayoutAndValues) {
     EXPECT_STREQ(name, "/particles/tubes");
   }
 
-  EXPECT_EQ(read<double>(file, "/observables/E_bond/value", H5T_NATIVE_DOUBLE),
-            (std::vector<double>{1, 2, 3}));
-  EXPECT_EQ(read<double>(file, "/observables/E_total/time", H5T_NATIVE_DOUBLE),
-            (std::vector<double>{0.0, 0.01, 0.02}));
-  EXPECT_EQ(read<long>(file, "/observables/E_total/step", H5T_NATIVE_LONG),
-            (std::vector<long>{0, 10, 20}));
+  EXPECT_EQ(read<double>(file, "/observables/E_bond/value", H5T_NATIVE_DOUBLE), (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(read<double>(file, "/observables/E_total/time", H5T_NATIVE_DOUBLE), (std::vector<double>{0.0, 0.01, 0.02}));
+  EXPECT_EQ(read<long>(file, "/observables/E_total/step", H5T_NATIVE_LONG), (std::vector<long>{0, 10, 20}));
   EXPECT_EQ(string_attr(file, "/observables/E_total/value", "unit"), "eV");
 
   {
@@ -265,7 +254,7 @@ TEST_F(IoTest, XdmfNamesH5FileAndFrames) {
   EXPECT_EQ(count(xml, "<Time Value="), 3u);
   EXPECT_NE(xml.find("<Time Value=\"0.02\"/>"), std::string::npos);
   EXPECT_NE(xml.find("run.h5:/particles/tubes/position/value"), std::string::npos);
-  EXPECT_NE(xml.find(">2 0 0 1 1 1 1 5 3<"), std::string::npos); // last frame's hyperslab
+  EXPECT_NE(xml.find(">2 0 0 1 1 1 1 5 3<"), std::string::npos);  // last frame's hyperslab
   // Every hyperslab names the dataset's current shape, in every frame.
   EXPECT_EQ(count(xml, "Dimensions=\"3 5 3\""), 9u);
   EXPECT_EQ(xml.find('\x01'), std::string::npos);
@@ -390,7 +379,7 @@ TEST_F(IoTest, BadInputThrows) {
   EXPECT_THROW(w.write_frame(FrameData(0).frame), std::logic_error);
   Id file{H5Fopen((dir / "b.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
   EXPECT_EQ(dims(file, "/particles/tubes/position/value"), (std::vector<hsize_t>{0, kN, 3}));
-  EXPECT_LE(H5Lexists(file, "/observables", H5P_DEFAULT), 0); // nothing half written
+  EXPECT_LE(H5Lexists(file, "/observables", H5P_DEFAULT), 0);  // nothing half written
   EXPECT_THROW(ThermoLog((dir / "t.log").string(), {"E [eV]"}), std::invalid_argument);
 }
 
@@ -408,15 +397,13 @@ TEST_F(IoTest, UnclosedFileIsReadable) {
   Id file{H5Fopen(copy.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
   ASSERT_GE(file, 0);
   EXPECT_EQ(dims(file, "/particles/tubes/position/value"), (std::vector<hsize_t>{2, kN, 3}));
-  EXPECT_EQ(read<long>(file, "/particles/tubes/axis/step", H5T_NATIVE_LONG),
-            (std::vector<long>{0, 10}));
+  EXPECT_EQ(read<long>(file, "/particles/tubes/axis/step", H5T_NATIVE_LONG), (std::vector<long>{0, 10}));
   const auto x = read<double>(file, "/particles/tubes/position/value", H5T_NATIVE_DOUBLE);
   EXPECT_EQ(std::vector<double>(x.begin() + 3 * kN, x.end()), FrameData(1).x);
-  EXPECT_EQ(read<double>(file, "/observables/E_total/value", H5T_NATIVE_DOUBLE),
-            (std::vector<double>{0.0, 1.5}));
+  EXPECT_EQ(read<double>(file, "/observables/E_total/value", H5T_NATIVE_DOUBLE), (std::vector<double>{0.0, 1.5}));
 }
 
-} // namespace
+}  // namespace
 
 TEST_F(IoTest, PeriodicBoxBoundaryInH5mdAndDump) {
   // H5MD 1.1: box/boundary is "periodic" or "none" per axis, edges = hi - lo;
@@ -459,7 +446,8 @@ TEST_F(IoTest, LammpsDumpFrameBoxEnclosesEveryAtom) {
       FrameData fd(f);
       for (std::size_t i = 0; i < kN; ++i)
         for (int k = 0; k < 3; ++k)
-          fd.x[3 * i + k] = 1e4 * std::sin(1.3 * static_cast<double>(3 * i + k) + 0.7 * f) + 123.456789 * f * (k - 1) + 0.1;
+          fd.x[3 * i + k] =
+              1e4 * std::sin(1.3 * static_cast<double>(3 * i + k) + 0.7 * f) + 123.456789 * f * (k - 1) + 0.1;
       dump.write_frame(fd.frame);
     }
   }
@@ -488,7 +476,8 @@ TEST_F(IoTest, LammpsDumpFrameBoxEnclosesEveryAtom) {
       for (int k = 1; k < 3; ++k) {
         // the exact centre lies R inside (the bounds carry 17 digits), the
         // written one (10 digits) to its rounding
-        const double x = 1e4 * std::sin(1.3 * static_cast<double>(3 * i + k) + 0.7 * f) + 123.456789 * f * (k - 1) + 0.1;
+        const double x =
+            1e4 * std::sin(1.3 * static_cast<double>(3 * i + k) + 0.7 * f) + 123.456789 * f * (k - 1) + 0.1;
         EXPECT_LE(lo[k], x - r) << "frame " << f << " element " << i << " axis " << k;
         EXPECT_GE(hi[k], x + r) << "frame " << f << " element " << i << " axis " << k;
         EXPECT_NEAR(c[3 + k], x, 1e-9 * std::abs(x));

@@ -32,7 +32,8 @@ TEST(ModelPresets, SceneWithoutModelTableGetsTheRecommendedModel) {
 }
 
 TEST(ModelPresets, PaperPresetGivesThePapersModel) {
-  expect_model(parse_scene(kTwoTubes + "[model]\npreset = \"paper\"\n", "m.toml"), "paper", "nearest", "eq1", "hard", 0.5);
+  expect_model(parse_scene(kTwoTubes + "[model]\npreset = \"paper\"\n", "m.toml"), "paper", "nearest", "eq1", "hard",
+               0.5);
   // and so does a command-line override of a scene that has none
   expect_model(parse_scene(kTwoTubes, "m.toml", {"model.preset=\"paper\""}), "paper", "nearest", "eq1", "hard", 0.5);
 }

@@ -20,7 +20,7 @@ namespace {
 
 struct Placement {
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // elements uniform in [lo, hi) per axis,
-  int cluster = 0;                               // except the first `cluster`, in [lo, lo + 100 A)
+  int cluster = 0;                              // except the first `cluster`, in [lo, lo + 100 A)
 };
 
 PeriodicBox make_box(const double lo[3], const double len[3], const int periodic[3]) {
@@ -45,7 +45,8 @@ std::array<int, 3> check_against_brute_force(int n, Placement where, int per_tub
   std::mt19937 rng(seed);
   for (int i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c)
-      x(i, c) = std::uniform_real_distribution<double>(where.lo[c], i < where.cluster ? where.lo[c] + 100 : where.hi[c])(rng);
+      x(i, c) =
+          std::uniform_real_distribution<double>(where.lo[c], i < where.cluster ? where.lo[c] + 100 : where.hi[c])(rng);
     tube(i) = i / per_tube;
     index(i) = i % per_tube;
   }
@@ -94,8 +95,8 @@ std::array<int, 3> check_against_brute_force(int n, Placement where, int per_tub
   }
   EXPECT_EQ(nl.pairs(), expected_total);
   EXPECT_GT(expected_total, 0) << "the configuration should have pairs";
-  std::printf("[ %s ] %d elements, %d x %d x %d cells: %ld pairs (%.0f per element), equal to brute force\n", E::name(), n,
-              nl.cells(0), nl.cells(1), nl.cells(2), expected_total, static_cast<double>(expected_total) / n);
+  std::printf("[ %s ] %d elements, %d x %d x %d cells: %ld pairs (%.0f per element), equal to brute force\n", E::name(),
+              n, nl.cells(0), nl.cells(1), nl.cells(2), expected_total, static_cast<double>(expected_total) / n);
   return {nl.cells(0), nl.cells(1), nl.cells(2)};
 }
 
@@ -127,8 +128,8 @@ TYPED_TEST(NeighborListVsBruteForce, PeriodicAllAxesThreeCells) {
   // edge outside the box, so the build must fold them in
   const double lo[3] = {-100, -100, -100}, len[3] = {200, 200, 200};
   const int per[3] = {1, 1, 1};
-  const auto cells = check_against_brute_force<TypeParam>(1500, {{-300, -300, -300}, {300, 300, 300}}, 50, kParams,
-                                                          21, make_box(lo, len, per));
+  const auto cells = check_against_brute_force<TypeParam>(1500, {{-300, -300, -300}, {300, 300, 300}}, 50, kParams, 21,
+                                                          make_box(lo, len, per));
   EXPECT_EQ(cells, (std::array<int, 3>{3, 3, 3}));
 }
 
@@ -146,8 +147,8 @@ TYPED_TEST(NeighborListVsBruteForce, PeriodicTwoCellsFilmLike) {
   // the same cell), z open
   const double lo[3] = {0, 0, 0}, len[3] = {115, 130, 0};
   const int per[3] = {1, 1, 0};
-  const auto cells = check_against_brute_force<TypeParam>(800, {{0, 0, -40}, {115, 130, 40}}, 20, kParams, 23,
-                                                          make_box(lo, len, per));
+  const auto cells =
+      check_against_brute_force<TypeParam>(800, {{0, 0, -40}, {115, 130, 40}}, 20, kParams, 23, make_box(lo, len, per));
   EXPECT_EQ(cells[0], 2);
   EXPECT_EQ(cells[1], 2);
 }

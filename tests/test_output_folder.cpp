@@ -29,9 +29,9 @@ std::string tube(const std::string& body) { return "[[tube]]\n" + body + "\n"; }
 // A bend whose overlap exceeds the tube is refused before the run starts.
 TEST(OutputFolder, BadProtocolIsRefusedBeforeAnyOutput) {
   const Scene sc = parse_paper_scene(kHead + tube("name = \"t\"\npreset = \"paper-mwcnt\"\nelements = 10") +
-                                   "[[stage]]\nsteps = 10\n[[stage.action]]\ntype = \"bend_loop\"\ntube = \"t\"\n"
-                                   "overlap = \"1 um\"\nlayer_gap = \"24 A\"\n",
-                               "bend.toml");
+                                         "[[stage]]\nsteps = 10\n[[stage.action]]\ntype = \"bend_loop\"\ntube = \"t\"\n"
+                                         "overlap = \"1 um\"\nlayer_gap = \"24 A\"\n",
+                                     "bend.toml");
   const std::string dir = testing_support::scratch_path("bad_protocol");
   std::filesystem::remove_all(dir);
   RunOptions o;

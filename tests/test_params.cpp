@@ -33,7 +33,7 @@ const double kInf = std::numeric_limits<double>::infinity();
 TEST(Constants, UnitConversionsAreConsistent) {
   // The hard-coded time unit must equal 1/sqrt(accel) to double precision.
   EXPECT_NEAR(c::ps_per_sqrt_amu_A2_per_eV, 1.0 / std::sqrt(c::accel_A_ps2_per_eV_A_amu), 1e-15);
-  EXPECT_NEAR(c::eV_A2_per_N_m, 0.0624150907, 1e-10);  // 1 N/m in eV/A^2
+  EXPECT_NEAR(c::eV_A2_per_N_m, 0.0624150907, 1e-10);                       // 1 N/m in eV/A^2
   EXPECT_NEAR(c::graphene_surface_shear / c::eV_A2_per_N_m, 156.06, 1e-9);  // 459 GPa * 3.4 A
 }
 
@@ -371,13 +371,13 @@ TEST(Builders, PresetAtOtherCoarseGrainingLevels) {
     SCOPED_TRACE(cells);
     EXPECT_EQ(p.cells_per_element, cells);
     EXPECT_NEAR(p.spacing, 5.06 / 2 * cells, 1e-12);
-    EXPECT_NEAR(p.mass, 1440.0 * cells, 1e-9);              // 120 atoms per cell
+    EXPECT_NEAR(p.mass, 1440.0 * cells, 1e-9);  // 120 atoms per cell
     EXPECT_NEAR(p.mass / p.spacing, p2.mass / p2.spacing, 1e-9);
     EXPECT_NEAR(p.bending_stiffness, p2.bending_stiffness, 1e-9 * p2.bending_stiffness);
     EXPECT_NEAR(p.kn * p.spacing, p2.kn * p2.spacing, 1e-12 * p2.kn * p2.spacing);  // E = k_n T
     EXPECT_NEAR(p.eps_prime / p.spacing, p2.eps_prime / p2.spacing, 1e-15);         // eps' ~ T
-    EXPECT_NEAR(p.V0 / p.spacing, p2.V0 / p2.spacing, 1e-12);  // adhesion per length
-    EXPECT_EQ(p.radius, p2.radius);                            // the cutoff stays 2R
+    EXPECT_NEAR(p.V0 / p.spacing, p2.V0 / p2.spacing, 1e-12);                       // adhesion per length
+    EXPECT_EQ(p.radius, p2.radius);                                                 // the cutoff stays 2R
   }
 }
 
@@ -398,8 +398,8 @@ TEST(Builders, SceneCellsPerElementReachesThePreset) {
 // ---------------------------------------------------------------- report and Fig. 3
 TEST(Report, ListsEveryTableWithPaperColumnForPreset) {
   const std::string s = params_report(paper_mwcnt());
-  for (const char* key : {"Table 1", "Table 2", "Table 3", "Derived", "k_n", "k_s", "eps'", "D0", "L0",
-                          "V0", "dt_c", "TPa", "GPa", "eV um", "2.81", "10.77", "paper", "estimate", "5.06"})
+  for (const char* key : {"Table 1", "Table 2", "Table 3", "Derived", "k_n", "k_s", "eps'", "D0", "L0", "V0", "dt_c",
+                          "TPa", "GPa", "eV um", "2.81", "10.77", "paper", "estimate", "5.06"})
     EXPECT_NE(s.find(key), std::string::npos) << key;
   const std::string g = params_report(tube_from_walls({{6, 6}}, 2, ModuliSource::ShellTheory));
   EXPECT_EQ(g.find("estimate"), std::string::npos);  // no reference column for non-paper tubes

@@ -23,13 +23,17 @@ constexpr double kL = 150.0;  // periodic edge, A (> 2 (cutoff + skin) = 111.6 A
 // Two short tubes, both crossing x = kL, 23.8-26 A apart (vdW well), at
 // generic angles; `box` adds a box periodic in x, y, z with the edge at kL.
 std::string crossing_tubes(bool box, const std::string& skin = "5 A") {
-  std::string t = "[scene]\nname = \"cross\"\neffects = [\"bonds\", \"vdw\"]\n"
-                  "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 5\n"
-                  "center = [\"148.3 A\", \"1.1 A\", \"0.2 A\"]\ndirection = [1.0, 0.21, 0.07]\n"
-                  "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 5\n"
-                  "center = [\"151.7 A\", \"28.0 A\", \"1.3 A\"]\ndirection = [1.0, -0.13, 0.11]\n"
-                  "[vdw]\nskin = \"" + skin + "\"\n[[stage]]\nsteps = 10\n";
-  if (box) t += "[box]\nlo = [\"0 A\", \"-75 A\", \"-75 A\"]\nhi = [\"150 A\", \"75 A\", \"75 A\"]\nperiodic = [\"x\", \"y\", \"z\"]\n";
+  std::string t =
+      "[scene]\nname = \"cross\"\neffects = [\"bonds\", \"vdw\"]\n"
+      "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 5\n"
+      "center = [\"148.3 A\", \"1.1 A\", \"0.2 A\"]\ndirection = [1.0, 0.21, 0.07]\n"
+      "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 5\n"
+      "center = [\"151.7 A\", \"28.0 A\", \"1.3 A\"]\ndirection = [1.0, -0.13, 0.11]\n"
+      "[vdw]\nskin = \"" +
+      skin + "\"\n[[stage]]\nsteps = 10\n";
+  if (box)
+    t += "[box]\nlo = [\"0 A\", \"-75 A\", \"-75 A\"]\nhi = [\"150 A\", \"75 A\", \"75 A\"]\nperiodic = [\"x\", \"y\", "
+         "\"z\"]\n";
   return t;
 }
 
@@ -99,8 +103,8 @@ TYPED_TEST(Periodic, BondAndVdwPairAcrossTheBoundaryMatchTheUnwrappedCopy) {
     a.advance();
     b.advance();
   }
-  std::printf("[ %s ] across the boundary vs unwrapped, 6 steps: force %.2e, torque %.2e of the largest\n", TypeParam::name(),
-              worst_f, worst_t);
+  std::printf("[ %s ] across the boundary vs unwrapped, 6 steps: force %.2e, torque %.2e of the largest\n",
+              TypeParam::name(), worst_f, worst_t);
 }
 
 TYPED_TEST(Periodic, RunWithFoldingAtRebuildsTracksTheUnwrappedRun) {

@@ -12,7 +12,8 @@ using namespace cntdem;
 CNTDEM_BACKEND_TEST_SUITE(Pipeline);
 
 TYPED_TEST(Pipeline, BondsOnlySceneNeverBuildsACellList) {
-  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(50, "\"bonds\"", "[[stage]]\nsteps = 10\n"), "test");
+  const Scene sc =
+      parse_paper_scene(cntdem::testing::straight_tube_toml(50, "\"bonds\"", "[[stage]]\nsteps = 10\n"), "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   sim.set_profiling(true);  // per-kernel records, which name what ran
@@ -29,7 +30,8 @@ TYPED_TEST(Pipeline, BondsOnlySceneNeverBuildsACellList) {
 
 TYPED_TEST(Pipeline, VdwSceneBuildsNeighborsAndDampingRunsItsKernel) {
   const Scene sc = parse_paper_scene(
-      cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"), "test");
+      cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"),
+      "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);
   sim.set_profiling(true);
@@ -45,7 +47,8 @@ TYPED_TEST(Pipeline, VdwSceneBuildsNeighborsAndDampingRunsItsKernel) {
 // per-kernel table stays empty and the run's results are the same bits.
 TYPED_TEST(Pipeline, NoProfileMeansNoPerKernelTimingAndTheSameResults) {
   const Scene sc = parse_paper_scene(
-      cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"), "test");
+      cntdem::testing::straight_tube_toml(50, "\"bonds\", \"vdw\", \"local_damping\"", "[[stage]]\nsteps = 10\n"),
+      "test");
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> plain(sc, h), profiled(sc, h);
   profiled.set_profiling(true);

@@ -69,7 +69,8 @@ void deform(const SystemState<E>& s, unsigned seed) {
   for (int i = 0; i < s.n; ++i) {
     for (int c = 0; c < 3; ++c) x(i, c) += 0.05 * nd(rng);
     const Quat<double> qi{q(i, 0), q(i, 1), q(i, 2), q(i, 3)};
-    const Quat<double> t = normalized(quat_from_rotation_vector(Vec3<double>{0.02 * nd(rng), 0.02 * nd(rng), 0.02 * nd(rng)}) * qi);
+    const Quat<double> t =
+        normalized(quat_from_rotation_vector(Vec3<double>{0.02 * nd(rng), 0.02 * nd(rng), 0.02 * nd(rng)}) * qi);
     q(i, 0) = t.w, q(i, 1) = t.x, q(i, 2) = t.y, q(i, 3) = t.z;
   }
   auto xd = Kokkos::create_mirror_view(s.x);
@@ -89,7 +90,8 @@ TEST(PrecisionScene, DefaultIsDoubleAndMixedIsRead) {
   const std::string base = straight_tube_toml(4, "\"bonds\"", "[[stage]]\nsteps = 1\n");
   EXPECT_EQ(parse_paper_scene(base, "t").precision.forces, ForcePrecision::Double);
   EXPECT_EQ(parse_paper_scene(base + kMixed, "t").precision.forces, ForcePrecision::Mixed);
-  EXPECT_EQ(parse_paper_scene(base + "[precision]\nforces = \"double\"\n", "t").precision.forces, ForcePrecision::Double);
+  EXPECT_EQ(parse_paper_scene(base + "[precision]\nforces = \"double\"\n", "t").precision.forces,
+            ForcePrecision::Double);
   EXPECT_EQ(parse_paper_scene(base, "t", {"precision.forces=\"mixed\""}).precision.forces, ForcePrecision::Mixed);
 }
 
@@ -126,10 +128,17 @@ TEST(PrecisionFloatLaws, VdwForceIsMinusDerivativeOfItsEnergy) {
       const auto l1 = make_vdw_law(p, 0.25);
       const auto l2 = make_vdw_eq2_law<Kokkos::HostSpace>(p, 0.25);
       auto vd = [&](double L, double& V, double& dVdL) {
-        if (eq2) l2.energy_at(L, V, dVdL); else l1.energy_at(L, V, dVdL);
+        if (eq2)
+          l2.energy_at(L, V, dVdL);
+        else
+          l1.energy_at(L, V, dVdL);
         if (width > 0 && L > p.cutoff - width) apply_taper((L - (p.cutoff - width)) / width, 1.0 / width, V, dVdL);
       };
-      auto vf = [&](double L) { double V, g; lf.energy_at(L, V, g); return V; };
+      auto vf = [&](double L) {
+        double V, g;
+        lf.energy_at(L, V, g);
+        return V;
+      };
       // partial-term magnitudes of V and dV/dL: the repulsive and attractive parts separately
       // (times the Eq. (2) factors and their slopes), the taper's V dS/dL with |dS/dx| <= 30/16
       auto terms = [&](double L, double& P, double& dP) {
@@ -146,12 +155,22 @@ TEST(PrecisionFloatLaws, VdwForceIsMinusDerivativeOfItsEnergy) {
           da = (c(5) + t * (2 * c(6) + 3 * t * c(7))) * l2.inv_h;
         }
         P = l1.four_eps * (l1.A * d95 * std::fabs(rr) + l1.B * d35 * std::fabs(ra));
-        dP = l1.four_eps * (l1.A * d95 * (std::fabs(dr) + 9.5 * std::fabs(rr) / D) +
-                            l1.B * d35 * (std::fabs(da) + 3.5 * std::fabs(ra) / D)) / r;
+        dP = l1.four_eps *
+             (l1.A * d95 * (std::fabs(dr) + 9.5 * std::fabs(rr) / D) +
+              l1.B * d35 * (std::fabs(da) + 3.5 * std::fabs(ra) / D)) /
+             r;
         if (width > 0) dP += P * 30.0 / 16.0 / width;
       };
-      auto P = [&](double L) { double a, b; terms(L, a, b); return a; };
-      auto dP = [&](double L) { double a, b; terms(L, a, b); return b; };
+      auto P = [&](double L) {
+        double a, b;
+        terms(L, a, b);
+        return a;
+      };
+      auto dP = [&](double L) {
+        double a, b;
+        terms(L, a, b);
+        return b;
+      };
       double worst = 0;
       for (int k = 1; k < 60; ++k) {
         const double D = 0.26 + (D_cut - 0.27) * k / 60.0, L = r * (D + 2.0);
@@ -181,7 +200,9 @@ TEST(PrecisionFloatLaws, TotalBondLoadsAreMinusGradientOfItsEnergy) {
   auto rnd = [&](double s) { return Vec3<double>{s * nd(rng), s * nd(rng), s * nd(rng)}; };
   auto unit = [](int c) { return Vec3<double>{c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 2 ? 1.0 : 0.0}; };
   auto comp = [](const Vec3<double>& v, int c) { return c == 0 ? v.x : c == 1 ? v.y : v.z; };
-  auto turn = [](const Vec3<double>& phi, const Quat<double>& q) { return normalized(quat_from_rotation_vector(phi) * q); };
+  auto turn = [](const Vec3<double>& phi, const Quat<double>& q) {
+    return normalized(quat_from_rotation_vector(phi) * q);
+  };
   double worst = 0;
   for (int t = 0; t < 12; ++t) {
     const double s = t < 4 ? 0.01 : t < 8 ? 0.1 : 0.5;  // small, moderate and large deformations
@@ -203,8 +224,10 @@ TEST(PrecisionFloatLaws, TotalBondLoadsAreMinusGradientOfItsEnergy) {
       auto energy = [&](bool single, double sign) {
         Vec3<double> xj2 = xj;
         Quat<double> qj2 = qj;
-        if (c < 3) xj2 += unit(c) * (sign * hx);
-        else qj2 = turn(unit(c - 3) * (sign * hr), qj);
+        if (c < 3)
+          xj2 += unit(c) * (sign * hx);
+        else
+          qj2 = turn(unit(c - 3) * (sign * hr), qj);
         return single ? ParallelBondTotal::evaluate<float>(xi, xj2, qi, qj2, ref, k).energy
                       : ParallelBondTotal::evaluate<double>(xi, xj2, qi, qj2, ref, k).energy;
       };
@@ -234,7 +257,8 @@ CNTDEM_BACKEND_TEST_SUITE(MixedPrecision);
 
 TYPED_TEST(MixedPrecision, TotalBondLoadsAgreeWithDouble) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(straight_tube_toml(12, "\"bonds\"", "[bonds]\nformulation = \"total\"\n[[stage]]\nsteps = 1\n"), "t");
+  const Scene sc = parse_paper_scene(
+      straight_tube_toml(12, "\"bonds\"", "[bonds]\nformulation = \"total\"\n[[stage]]\nsteps = 1\n"), "t");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   const SystemState<E>& s = sim.state();
@@ -280,7 +304,8 @@ TYPED_TEST(MixedPrecision, IncrementalBondLoadsAgreeWithDouble) {
   EXPECT_LT(dm, 8 * kGamma * mmax);
   EXPECT_GT(df + dm, 0.0);
   EXPECT_NEAR(bm.energy(), bd.energy(), 8 * kGamma * bd.energy());
-  std::printf("incremental bonds: mixed vs double, force %.1e, moment %.1e of the largest load\n", df / fmax, dm / mmax);
+  std::printf("incremental bonds: mixed vs double, force %.1e, moment %.1e of the largest load\n", df / fmax,
+              dm / mmax);
 }
 
 TYPED_TEST(MixedPrecision, VdwForcesAgreeWithDoubleForEveryKnob) {
@@ -394,7 +419,8 @@ TEST(MixedPrecisionParity, OpenMPEqualsSerialBitwiseAfter200Steps) {
       "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"1.3 A\", \"24.5 A\", \"0 A\"]\n"
       "[[tube]]\nname = \"c\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"0.7 A\", \"12 A\", \"23.6 A\"]\n"
       "direction = [0.766, 0.643, 0.0]\n[damping]\nlocal_alpha = 0.3\n[[stage]]\nsteps = 200\n";
-  for (const char* models : {"", "[bonds]\nformulation = \"total\"\n[vdw]\nrule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\n"}) {
+  for (const char* models :
+       {"", "[bonds]\nformulation = \"total\"\n[vdw]\nrule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\n"}) {
     const Scene sc = parse_paper_scene(three_tubes + models + kMixed, "parity");
     HostSystem h = build_system(sc);
     std::mt19937 rng(7);
@@ -448,12 +474,13 @@ TEST(MixedPrecisionRefusal, RelaxationToleranceBelowTheFloatFloor) {
     char stage[160];
     std::snprintf(stage, sizeof stage, "[[stage]]\nsteps = 10\nuntil_max_force = \"%.6g eV/A\"\n", tol);
     return parse_paper_scene(std::string(kTwoTubesRelax) + stage + "\n[precision]\nforces = \"" + precision + "\"\n",
-                       "relax.toml");
+                             "relax.toml");
   };
   const std::string e = refusal(scene(0.5 * floor, "mixed"));
   EXPECT_NE(e.find("relax.toml"), std::string::npos) << e;
   EXPECT_NE(e.find("'stage[0].until_max_force'"), std::string::npos) << e;
-  EXPECT_NE(e.find("below what the float force laws of [precision] forces = \"mixed\" resolve"), std::string::npos) << e;
+  EXPECT_NE(e.find("below what the float force laws of [precision] forces = \"mixed\" resolve"), std::string::npos)
+      << e;
   EXPECT_EQ(refusal(scene(2 * floor, "mixed")), "");
   EXPECT_EQ(refusal(scene(0.5 * floor, "double")), "");
   // through the Simulation, as `cntdem run` meets it
@@ -461,7 +488,8 @@ TEST(MixedPrecisionRefusal, RelaxationToleranceBelowTheFloatFloor) {
   const HostSystem h = build_system(bad);
   EXPECT_THROW({ Simulation<Kokkos::DefaultHostExecutionSpace> sim(bad, h); }, SceneError);
   // applied loads raise the floor: a moment on a tube end (the twisted beam's FIRE case)
-  const Scene twisted = load_scene_file(std::string(CNTDEM_CONFIGS_DIR) + "/twisted_beam.toml", {"precision.forces=\"mixed\""});
+  const Scene twisted =
+      load_scene_file(std::string(CNTDEM_CONFIGS_DIR) + "/twisted_beam.toml", {"precision.forces=\"mixed\""});
   EXPECT_NE(refusal(twisted).find("until_max_force"), std::string::npos);
   const Scene ring = load_scene_file(std::string(CNTDEM_CONFIGS_DIR) + "/ring.toml", {"precision.forces=\"mixed\""});
   EXPECT_EQ(refusal(ring), "");  // its 1e-3 eV/A is far above the floor
@@ -484,8 +512,8 @@ TYPED_TEST(MixedPrecisionFloor, ResidualAtAContactIsResolvedToTheFloor) {
     const std::string text =
         "[scene]\nname = \"contact\"\neffects = [\"bonds\", \"vdw\"]\n"
         "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 12\n"
-        "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\n" + std::string(centre) +
-        "[[stage]]\nsteps = 1\n";
+        "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\n" +
+        std::string(centre) + "[[stage]]\nsteps = 1\n";
     const Scene sd = parse_paper_scene(text, "t"), sm = parse_paper_scene(text + kMixed, "t");
     const HostSystem h = build_system(sd);
     Simulation<E> a(sd, h), b(sm, h);
@@ -498,7 +526,8 @@ TYPED_TEST(MixedPrecisionFloor, ResidualAtAContactIsResolvedToTheFloor) {
   }
   EXPECT_LT(worst, floor);
   EXPECT_GT(worst, 0.0);
-  std::printf("contact near the well: |residual_mixed - residual_double| <= %.2e eV/A, floor %.2e eV/A\n", worst, floor);
+  std::printf("contact near the well: |residual_mixed - residual_double| <= %.2e eV/A, floor %.2e eV/A\n", worst,
+              floor);
 }
 
 TEST(MixedPrecisionRefusal, UndampedStepFarBelowCritical) {
@@ -508,7 +537,7 @@ TEST(MixedPrecisionRefusal, UndampedStepFarBelowCritical) {
     char time[96];
     std::snprintf(time, sizeof time, "[time]\ndt = \"%.17g ps\"\n", fraction * dtc);
     return parse_paper_scene(straight_tube_toml(8, effects, std::string(time) + "[[stage]]\nsteps = 10\n") + kMixed,
-                       "tiny_dt.toml");
+                             "tiny_dt.toml");
   };
   EXPECT_NEAR(mixed_min_step_fraction(), 1.2e-3, 1e-4);
   const std::string e = refusal(scene(1e-3, "\"bonds\""));

@@ -43,8 +43,12 @@ const char* kScene =
 
 nlohmann::json snapshot(Simulation<Kokkos::DefaultHostExecutionSpace>* /*unused tag*/, const Thermo& t,
                         const HostState& s) {
-  return {{"step", t.step}, {"bond_energy", t.energy("bond")}, {"vdw_energy", t.energy("vdw")},
-          {"kinetic_energy", t.kinetic()}, {"force", s.force}, {"torque", s.torque}};
+  return {{"step", t.step},
+          {"bond_energy", t.energy("bond")},
+          {"vdw_energy", t.energy("vdw")},
+          {"kinetic_energy", t.kinetic()},
+          {"force", s.force},
+          {"torque", s.torque}};
 }
 
 double max_abs(const std::vector<double>& v) {
@@ -227,7 +231,7 @@ nlohmann::json run_model(const Model& m, double velocity_scale = 1.0, double spi
   HostSystem h = build_system(sc);
   std::mt19937 rng(2025);
   std::normal_distribution<double> nd(0, 1);
-  for (auto& v : h.v) v = 3.0 * nd(rng) * velocity_scale;    // A/ps
+  for (auto& v : h.v) v = 3.0 * nd(rng) * velocity_scale;   // A/ps
   for (auto& w : h.omega) w = 0.03 * nd(rng) * spin_scale;  // rad/ps
   Simulation<E> sim(sc, h);
   sim.begin_stage(sc.stages[0]);

@@ -16,7 +16,7 @@ CNTDEM_BACKEND_TEST_SUITE(RingShort);
 TYPED_TEST(RingShort, BendsClosesAndRelaxesDownhill) {
   Scene sc = builtin_ring_scene();
   ASSERT_EQ(sc.stages.size(), 3u);  // bend, slide, settle
-  sc.stages[1].steps = 3000;  // a short look at the relaxation
+  sc.stages[1].steps = 3000;        // a short look at the relaxation
   sc.stages[1].until_max_force = 0;
   const HostSystem h = build_system(sc);
   Simulation<TypeParam> sim(sc, h);

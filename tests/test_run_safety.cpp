@@ -194,7 +194,8 @@ TEST(RunSafety, RingAnalysisOfAStraightTubeDoesNotApply) {
   const auto rec = run_scene(parse_paper_scene(text, "straight.toml"), options(dir));
   ASSERT_TRUE(rec.contains("analysis"));
   EXPECT_EQ(rec["analysis"]["applies"], false);
-  EXPECT_NE(rec["analysis"]["reason"].get<std::string>().find("not a closed loop"), std::string::npos) << rec["analysis"];
+  EXPECT_NE(rec["analysis"]["reason"].get<std::string>().find("not a closed loop"), std::string::npos)
+      << rec["analysis"];
   EXPECT_FALSE(rec["analysis"].contains("radius_nm"));
   fs::remove_all(dir);
 }

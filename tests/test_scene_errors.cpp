@@ -53,53 +53,63 @@ TEST(SceneErrors, BuiltInAndShippedScenesParse) {
 }
 
 TEST(SceneErrors, UnknownKey) { expect_error(kGood + "[output]\nframes = 3\n", {"'output.frames'", "unknown key"}); }
-TEST(SceneErrors, UnknownTopLevelKey) { expect_error(kGood + "[thermostat]\nT = 300\n", {"'thermostat'", "unknown key"}); }
+TEST(SceneErrors, UnknownTopLevelKey) {
+  expect_error(kGood + "[thermostat]\nT = 300\n", {"'thermostat'", "unknown key"});
+}
 
 TEST(SceneErrors, MissingUnit) {
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\",\"vdw\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
-               "[vdw]\nskin = 10\n[[stage]]\nsteps=1\n",
-               {"'vdw.skin'", "needs a unit", "A, "});
+  expect_error(
+      "[scene]\nname=\"x\"\neffects=[\"bonds\",\"vdw\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
+      "[vdw]\nskin = 10\n[[stage]]\nsteps=1\n",
+      {"'vdw.skin'", "needs a unit", "A, "});
 }
 
 TEST(SceneErrors, WrongUnit) {
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\",\"vdw\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
-               "[vdw]\nskin = \"10 ps\"\n[[stage]]\nsteps=1\n",
-               {"'vdw.skin'", "unknown unit \"ps\"", "nm"});
+  expect_error(
+      "[scene]\nname=\"x\"\neffects=[\"bonds\",\"vdw\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
+      "[vdw]\nskin = \"10 ps\"\n[[stage]]\nsteps=1\n",
+      {"'vdw.skin'", "unknown unit \"ps\"", "nm"});
 }
 
 TEST(SceneErrors, OutOfRangeValues) {
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=-3\n[[stage]]\nsteps=1\n",
-               {"'tube[0].elements'", "[2, 100000000]", "-3"});
+  expect_error(
+      "[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=-3\n[[stage]]\nsteps=1\n",
+      {"'tube[0].elements'", "[2, 100000000]", "-3"});
   expect_error(kGood + "[time]\nsafety = 1.5\n", {"'time.safety'", "[0.01, 1]", "1.5"});
   expect_error(kGood + "[time]\ndt = \"0 fs\"\n", {"'time.dt'", "must be in"});
   expect_error(kGood + "[time]\ndt = \"-2 fs\"\n", {"'time.dt'"});
 }
 
 TEST(SceneErrors, WrongType) {
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=\"ten\"\n[[stage]]\nsteps=1\n",
-               {"'tube[0].elements'", "integer"});
+  expect_error(
+      "[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=\"ten\"\n[[stage]]\nsteps="
+      "1\n",
+      {"'tube[0].elements'", "integer"});
 }
 
 TEST(SceneErrors, UnknownEffectAndOrphanSection) {
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\",\"gravity\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n[[stage]]\nsteps=1\n",
-               {"'scene.effects'", "gravity", "known: bonds, vdw"});
+  expect_error(
+      "[scene]\nname=\"x\"\neffects=[\"bonds\",\"gravity\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n[[stage]]"
+      "\nsteps=1\n",
+      {"'scene.effects'", "gravity", "known: bonds, vdw"});
   expect_error(kGood + "[vdw]\nskin = \"5 A\"\n", {"'vdw'", "not in scene.effects"});
   expect_error(kGood + "[damping]\nlocal_alpha = 0.5\n", {"'damping.local_alpha'", "local_damping"});
 }
 
 TEST(SceneErrors, MissingPiecesAndDuplicates) {
   expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[stage]]\nsteps=1\n", {"'tube'", "required"});
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n", {"'stage'"});
+  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n",
+               {"'stage'"});
   expect_error(kGood + "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = 5\n", {"duplicate tube name"});
   expect_error(kGood + "[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[3, 12]\n", {"'group[0].elements'", "< 10"});
   expect_error(kGood + "[[group]]\nname=\"g\"\ntube=\"nope\"\nelements=[0, 1]\n", {"'group[0].tube'", "nope"});
-  expect_error(kGood + "[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[0, 1]\n[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[2, 3]\n",
-               {"'group[1].name'", "duplicate group name"});
+  expect_error(
+      kGood +
+          "[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[0, 1]\n[[group]]\nname=\"g\"\ntube=\"t\"\nelements=[2, 3]\n",
+      {"'group[1].name'", "duplicate group name"});
 }
 
-TEST(SceneErrors, SyntaxErrorNamesTheLine) {
-  expect_error("[scene\nname = 1\n", {"line 1", "TOML syntax error"});
-}
+TEST(SceneErrors, SyntaxErrorNamesTheLine) { expect_error("[scene\nname = 1\n", {"line 1", "TOML syntax error"}); }
 
 TEST(SceneErrors, UnknownPresetIsReported) {
   expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\n[[tube]]\npreset=\"nope\"\nelements=10\n[[stage]]\nsteps=1\n",
@@ -133,14 +143,16 @@ TEST(SceneErrors, MissingFile) { EXPECT_THROW(load_scene_file("/nonexistent/scen
 // ---- [box], [generator], --set ---------------------------------------------
 
 TEST(SceneBox, CornersOrSizeAndPeriodicAxes) {
-  const Scene a = parse_scene(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"-5 nm\"]\nhi = [\"300 A\", \"20 nm\", \"5 nm\"]\n"
-                                      "periodic = [\"x\", \"y\"]\n", "box.toml");
+  const Scene a = parse_scene(kGood +
+                                  "[box]\nlo = [\"0 A\", \"0 A\", \"-5 nm\"]\nhi = [\"300 A\", \"20 nm\", \"5 nm\"]\n"
+                                  "periodic = [\"x\", \"y\"]\n",
+                              "box.toml");
   EXPECT_TRUE(a.box.given);
   EXPECT_EQ(a.box.hi[1], 200.0);
   EXPECT_EQ(a.box.lo[2], -50.0);
   EXPECT_EQ(a.box.periodic, (std::array<bool, 3>{true, true, false}));
-  const Scene b = parse_scene(kGood + "[box]\nsize = [\"300 A\", \"200 A\", \"100 A\"]\ncenter = [\"10 A\", \"0 A\", \"0 A\"]\n",
-                              "box.toml");
+  const Scene b = parse_scene(
+      kGood + "[box]\nsize = [\"300 A\", \"200 A\", \"100 A\"]\ncenter = [\"10 A\", \"0 A\", \"0 A\"]\n", "box.toml");
   EXPECT_EQ(b.box.lo[0], -140.0);
   EXPECT_EQ(b.box.hi[0], 160.0);
   EXPECT_FALSE(b.box.any_periodic());
@@ -151,15 +163,19 @@ TEST(SceneBox, BadBoxesAreRefused) {
   expect_error(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"0 A\"]\n", {"'box.hi'", "required"});
   expect_error(kGood + "[box]\nperiodic = [\"x\"]\n", {"'box.size'", "either 'lo' and 'hi', or 'size'"});
   expect_error(kGood + "[box]\nsize = [\"300 A\", \"0 A\", \"100 A\"]\n", {"'box.size'", "along y", "positive"});
-  expect_error(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"0 A\"]\nhi = [\"1 A\", \"-1 A\", \"1 A\"]\n", {"'box.hi'", "along y"});
+  expect_error(kGood + "[box]\nlo = [\"0 A\", \"0 A\", \"0 A\"]\nhi = [\"1 A\", \"-1 A\", \"1 A\"]\n",
+               {"'box.hi'", "along y"});
   expect_error(kGood + "[box]\nsize = [300, 300, 300]\n", {"'box.size[0]'", "needs a unit"});
-  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nperiodic = [\"w\"]\n", {"'box.periodic'", "x, y, z"});
-  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nperiodic = [\"x\", \"x\"]\n", {"'box.periodic'", "twice"});
+  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nperiodic = [\"w\"]\n",
+               {"'box.periodic'", "x, y, z"});
+  expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nperiodic = [\"x\", \"x\"]\n",
+               {"'box.periodic'", "twice"});
   expect_error(kGood + "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\nedges = 3\n", {"'box.edges'", "unknown key"});
   // host analyses need an open box
-  expect_error("[scene]\nname=\"x\"\neffects=[\"bonds\"]\nanalysis=\"beam\"\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
-               "[[stage]]\nsteps=1\n[box]\nsize = [\"30 nm\", \"30 nm\", \"30 nm\"]\nperiodic = [\"x\"]\n",
-               {"'scene.analysis'", "periodic"});
+  expect_error(
+      "[scene]\nname=\"x\"\neffects=[\"bonds\"]\nanalysis=\"beam\"\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n"
+      "[[stage]]\nsteps=1\n[box]\nsize = [\"30 nm\", \"30 nm\", \"30 nm\"]\nperiodic = [\"x\"]\n",
+      {"'scene.analysis'", "periodic"});
 }
 
 TEST(SceneGenerator, KeysPerTypeAndDefaults) {
@@ -178,26 +194,33 @@ TEST(SceneGenerator, KeysPerTypeAndDefaults) {
   // keys of another generator type are unknown here
   const std::string bad = head + "[generator]\ntype=\"bundle\"\nelements=5000\npreset=\"paper-mwcnt\"\nlayers=3\n";
   expect_error(bad, {"'generator.layers'", "unknown key"});
-  expect_error(head + "[generator]\ntype=\"foam\"\nelements=5000\npreset=\"paper-mwcnt\"\n", {"'generator.type'", "film, bundle, agglomerate"});
+  expect_error(head + "[generator]\ntype=\"foam\"\nelements=5000\npreset=\"paper-mwcnt\"\n",
+               {"'generator.type'", "film, bundle, agglomerate"});
   expect_error(head + "[generator]\ntype=\"film\"\npreset=\"paper-mwcnt\"\n", {"'generator.elements'", "required"});
-  EXPECT_EQ(parse_scene(head + "[generator]\ntype=\"film\"\nelements=5000\n", "g").generator.tube.preset, "paper-mwcnt");
+  EXPECT_EQ(parse_scene(head + "[generator]\ntype=\"film\"\nelements=5000\n", "g").generator.tube.preset,
+            "paper-mwcnt");
   expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\nwalls=[[5,5]]\n",
                {"'generator.preset'", "exactly one"});
-  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\ncoverage=0.9\n", {"'generator.coverage'", "0.5"});
-  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n"
-                      "[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n", {"'tube'", "exclude each other"});
-  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n"
-                      "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\n", {"'box'", "generator sets the box"});
+  expect_error(head + "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\ncoverage=0.9\n",
+               {"'generator.coverage'", "0.5"});
+  expect_error(head +
+                   "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n"
+                   "[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n",
+               {"'tube'", "exclude each other"});
+  expect_error(head +
+                   "[generator]\ntype=\"film\"\nelements=5000\npreset=\"paper-mwcnt\"\n"
+                   "[box]\nsize = [\"3 nm\", \"3 nm\", \"3 nm\"]\n",
+               {"'box'", "generator sets the box"});
 }
 
 TEST(SceneOverrides, SetReplacesAddsAndIndexesBeforeValidation) {
-  const Scene s = parse_scene(kGood, "o.toml",
-                              {"tube[0].elements=25", "stage[0].steps = 7", "output.h5md=false", "time.dt=2 fs",
-                               "scene.name=renamed"});
+  const Scene s = parse_scene(
+      kGood, "o.toml",
+      {"tube[0].elements=25", "stage[0].steps = 7", "output.h5md=false", "time.dt=2 fs", "scene.name=renamed"});
   EXPECT_EQ(s.tubes[0].elements, 25);
   EXPECT_EQ(s.stages[0].steps, 7);
-  EXPECT_FALSE(s.output.h5md);                 // the [output] table was created
-  EXPECT_NEAR(s.time.dt, 2e-3, 1e-15);         // "2 fs": not TOML, taken as a string
+  EXPECT_FALSE(s.output.h5md);          // the [output] table was created
+  EXPECT_NEAR(s.time.dt, 2e-3, 1e-15);  // "2 fs": not TOML, taken as a string
   EXPECT_EQ(s.name, "renamed");
   EXPECT_EQ(s.overrides.size(), 5u);
   // the scene as run records the overrides and the overridden values
@@ -259,7 +282,8 @@ TEST(SceneErrors, NonFiniteAndHugeValues) {
                {"'tube[0].direction'", "nonzero"});
   expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5\ncenter = [\"1e12 A\", \"0 A\", \"0 A\"]") + kStage,
                {"'tube[0].center'", "mm"});
-  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[group]]\nname=\"g\"\ntube=\"tube0\"\nelements=[0,0]\n" +
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") +
+                   "[[group]]\nname=\"g\"\ntube=\"tube0\"\nelements=[0,0]\n" +
                    "[[stage]]\nsteps = 10\n[[stage.action]]\ntype = \"force\"\ngroup = \"g\"\n"
                    "value = [\"1e9 eV/A\", \"0 eV/A\", \"0 eV/A\"]\n",
                {"'stage[0].action[0].value'", "within"});
@@ -268,10 +292,12 @@ TEST(SceneErrors, NonFiniteAndHugeValues) {
 
 TEST(SceneErrors, NegativeOrZeroStepsAndIntervals) {
   expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[stage]]\nsteps = 0\n", {"'stage[0].steps'"});
-  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[stage]]\nsteps = -5\n", {"'stage[0].steps'"});
+  expect_error(kHead + tube("preset = \"paper-mwcnt\"\nelements = 5") + "[[stage]]\nsteps = -5\n",
+               {"'stage[0].steps'"});
   expect_error(kGood + "[output]\nframe_every = -1\n", {"'output.frame_every'"});
   expect_error(kGood + "[output]\ncheckpoint_every = -3\n", {"'output.checkpoint_every'"});
-  expect_error(kGood + "[output]\ncheckpoint = false\ncheckpoint_every = 10\n", {"'output.checkpoint_every'", "checkpoint = false"});
+  expect_error(kGood + "[output]\ncheckpoint = false\ncheckpoint_every = 10\n",
+               {"'output.checkpoint_every'", "checkpoint = false"});
 }
 
 TEST(SceneErrors, SceneNameMustNameAFolder) {
@@ -286,14 +312,19 @@ TEST(SceneErrors, TubesOnTopOfEachOther) {
   expect_error(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 4") + kStage,
                {"'tube[1].center'", "tube \"b\" lies on the axis of tube \"a\""});
   // along the same axis but overlapping in length, and anti-parallel
-  expect_error(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ncenter = [\"30 A\", \"0 A\", \"0 A\"]\n"
-                                "direction = [-1.0, 0.0, 0.0]") + kStage,
+  expect_error(kHead + a +
+                   tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ncenter = [\"30 A\", \"0 A\", \"0 A\"]\n"
+                        "direction = [-1.0, 0.0, 0.0]") +
+                   kStage,
                {"'tube[1].center'"});
   // crossing tubes and tubes end to end are allowed
-  EXPECT_NO_THROW(parse_scene(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ndirection = [0.0, 1.0, 0.0]") +
-                                  kStage, "ok.toml"));
-  EXPECT_NO_THROW(parse_scene(kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ncenter = [\"60 A\", \"0 A\", \"0 A\"]") +
-                                  kStage, "ok.toml"));
+  EXPECT_NO_THROW(parse_scene(
+      kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ndirection = [0.0, 1.0, 0.0]") + kStage,
+      "ok.toml"));
+  EXPECT_NO_THROW(parse_scene(
+      kHead + a + tube("name = \"b\"\npreset = \"paper-mwcnt\"\nelements = 10\ncenter = [\"60 A\", \"0 A\", \"0 A\"]") +
+          kStage,
+      "ok.toml"));
 }
 
 TEST(SceneErrors, ConflictingConstraintsOnOverlappingGroups) {
@@ -303,19 +334,25 @@ TEST(SceneErrors, ConflictingConstraintsOnOverlappingGroups) {
   auto stage = [](const std::string& a1, const std::string& a2) {
     return "[[stage]]\nsteps = 10\n[[stage.action]]\n" + a1 + "\n[[stage.action]]\n" + a2 + "\n";
   };
-  expect_error(kHead + groups + stage("type = \"fix\"\ngroup = \"left\"",
-                                      "type = \"velocity\"\ngroup = \"mid\"\nvalue = [\"1 A/ps\", \"0 A/ps\", \"0 A/ps\"]"),
+  expect_error(kHead + groups +
+                   stage("type = \"fix\"\ngroup = \"left\"",
+                         "type = \"velocity\"\ngroup = \"mid\"\nvalue = [\"1 A/ps\", \"0 A/ps\", \"0 A/ps\"]"),
                {"'stage[0].action[1]'", "translation of elements 3..4", "stage[0].action[0] (fix)"});
   // different degrees of freedom, or loads, do not conflict
-  EXPECT_NO_THROW(parse_scene(kHead + groups + stage("type = \"fix\"\ngroup = \"left\"\ndofs = \"translation\"",
-                                                     "type = \"angular_velocity\"\ngroup = \"mid\"\nvalue = [\"1 rad/ps\", \"0 rad/ps\", \"0 rad/ps\"]"),
-                              "ok.toml"));
-  EXPECT_NO_THROW(parse_scene(kHead + groups + stage("type = \"fix\"\ngroup = \"left\"",
-                                                     "type = \"force\"\ngroup = \"mid\"\nvalue = [\"1 eV/A\", \"0 eV/A\", \"0 eV/A\"]"),
-                              "ok.toml"));
+  EXPECT_NO_THROW(parse_scene(
+      kHead + groups +
+          stage("type = \"fix\"\ngroup = \"left\"\ndofs = \"translation\"",
+                "type = \"angular_velocity\"\ngroup = \"mid\"\nvalue = [\"1 rad/ps\", \"0 rad/ps\", \"0 rad/ps\"]"),
+      "ok.toml"));
+  EXPECT_NO_THROW(
+      parse_scene(kHead + groups +
+                      stage("type = \"fix\"\ngroup = \"left\"",
+                            "type = \"force\"\ngroup = \"mid\"\nvalue = [\"1 eV/A\", \"0 eV/A\", \"0 eV/A\"]"),
+                  "ok.toml"));
   // the bend drive holds its whole tube
-  expect_error(kHead + groups + stage("type = \"bend_loop\"\ntube = \"t\"\noverlap = \"0 A\"\nlayer_gap = \"24 A\"",
-                                      "type = \"fix\"\ngroup = \"mid\"\ndofs = \"rotation\""),
+  expect_error(kHead + groups +
+                   stage("type = \"bend_loop\"\ntube = \"t\"\noverlap = \"0 A\"\nlayer_gap = \"24 A\"",
+                         "type = \"fix\"\ngroup = \"mid\"\ndofs = \"rotation\""),
                {"'stage[0].action[1]'", "bend_loop"});
 }
 
@@ -332,7 +369,6 @@ TEST(SceneErrors, SceneFileIsAFolder) {
     EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
   }
 }
-
 
 // ---- hostile and unlucky input (issue 12) ------------------------------------
 
@@ -410,7 +446,8 @@ TEST(SceneInput, FileOverTheLimitIsRefusedUnread) {
 
 TEST(SceneInput, MissingFileSaysSo) {
   std::string msg = load_error("/nonexistent/scene.toml");
-  EXPECT_NE(msg.find("/nonexistent/scene.toml: 'file': cannot open the scene file: it does not exist"), std::string::npos)
+  EXPECT_NE(msg.find("/nonexistent/scene.toml: 'file': cannot open the scene file: it does not exist"),
+            std::string::npos)
       << msg;
   msg = load_error("/etc/passwd/scene.toml");  // a file where a folder should be
   EXPECT_NE(msg.find("a part of the path is not a folder"), std::string::npos) << msg;
@@ -492,15 +529,19 @@ TEST(SceneInput, ThinTubesNameTheirWalls) {
   expect_error(vdw + tube("walls = [[4,0]]\nelements = 5") + kStage,
                {"'tube[0].walls'", "by default (20% of the cutoff)", "vdw.taper_width below", "vdw.cutoff = \"hard\""});
   // ... and with a hard cutoff it runs, as does a thin tube without vdW
-  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[4,0]]\nelements = 5") + kStage + "[vdw]\ncutoff = \"hard\"\n", "ok"));
+  EXPECT_NO_THROW(
+      parse_scene(vdw + tube("walls = [[4,0]]\nelements = 5") + kStage + "[vdw]\ncutoff = \"hard\"\n", "ok"));
   EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[1,0]]\nelements = 5") + kStage, "ok"));
   // a taper width given too wide for a tube with room for a taper is the width's
   // fault, named 'vdw.taper_width' when the model is built (test_vdw_models)
-  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[5,5]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"7 A\"\n", "ok"));
-  EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[2,2]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"0.4 A\"\n", "ok"));
+  EXPECT_NO_THROW(
+      parse_scene(vdw + tube("walls = [[5,5]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"7 A\"\n", "ok"));
+  EXPECT_NO_THROW(
+      parse_scene(vdw + tube("walls = [[2,2]]\nelements = 5") + kStage + "[vdw]\ntaper_width = \"0.4 A\"\n", "ok"));
   // the widest tube is fine
   EXPECT_NO_THROW(parse_scene(vdw + tube("walls = [[200,200]]\nelements = 5") + kStage, "ok"));
-  expect_error(vdw + "[[stage]]\nsteps=1\n[generator]\ntype=\"bundle\"\nelements=500\nwalls=[[1,0]]\n", {"'generator.walls'"});
+  expect_error(vdw + "[[stage]]\nsteps=1\n[generator]\ntype=\"bundle\"\nelements=500\nwalls=[[1,0]]\n",
+               {"'generator.walls'"});
 }
 
 // Many cells per element make the elements long against their radius: the
@@ -509,9 +550,11 @@ TEST(SceneInput, ThinTubesNameTheirWalls) {
 TEST(SceneInput, CoarseElementsNameCellsPerElement) {
   const std::string t = tube("walls = [[5,5]]\ncells_per_element = 64\nelements = 5");
   // measured for (5,5) at 0.8 x the critical step: 16 cells run, 17 blow up
-  expect_error(kHead + t + kStage, {"'tube[0].cells_per_element'", "64 cells per element", "at most 15 cells", "time.safety <="});
+  expect_error(kHead + t + kStage,
+               {"'tube[0].cells_per_element'", "64 cells per element", "at most 15 cells", "time.safety <="});
   EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[5,5]]\ncells_per_element = 15\nelements = 5") + kStage, "ok"));
-  expect_error(kHead + tube("walls = [[5,5]]\ncells_per_element = 17\nelements = 5") + kStage, {"'tube[0].cells_per_element'"});
+  expect_error(kHead + tube("walls = [[5,5]]\ncells_per_element = 17\nelements = 5") + kStage,
+               {"'tube[0].cells_per_element'"});
   // with local damping both the step and the limit shrink by sqrt(1 + alpha): 16 cells blew up
   expect_error("[scene]\nname = \"ok\"\neffects = [\"bonds\", \"local_damping\"]\n" +
                    tube("walls = [[5,5]]\ncells_per_element = 16\nelements = 5") + kStage,
@@ -521,7 +564,8 @@ TEST(SceneInput, CoarseElementsNameCellsPerElement) {
   EXPECT_NO_THROW(parse_scene(kHead + t + kStage + "[time]\nsafety = 0.1\n", "ok"));
   EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[5,5]]\ncells_per_element = 10\nelements = 5") + kStage, "ok"));
   EXPECT_NO_THROW(parse_scene(kHead + tube("walls = [[5,5]]\ncells_per_element = 1\nelements = 5") + kStage, "ok"));
-  EXPECT_NO_THROW(parse_scene(kHead + tube("preset = \"paper-mwcnt\"\ncells_per_element = 8\nelements = 5") + kStage, "ok"));
+  EXPECT_NO_THROW(
+      parse_scene(kHead + tube("preset = \"paper-mwcnt\"\ncells_per_element = 8\nelements = 5") + kStage, "ok"));
   expect_error(kHead + tube("walls = [[5,5]]\ncells_per_element = 65\nelements = 5") + kStage,
                {"'tube[0].cells_per_element'", "[1, 64]"});
 }
@@ -532,7 +576,8 @@ TEST(SceneInput, DifferentTubeTypesNameTheKeyThatDiffers) {
                    tube("name=\"b\"\nwalls = [[5,5]]\nelements = 5\ncenter = [\"0 A\", \"60 A\", \"0 A\"]") + kStage,
                {"'tube[1].walls'", "differs from tube[0]"});
   expect_error(vdw + tube("name=\"a\"\npreset = \"paper-mwcnt\"\nelements = 5") +
-                   tube("name=\"b\"\npreset = \"paper-mwcnt\"\ncells_per_element = 3\nelements = 5\ncenter = [\"0 A\", \"60 A\", \"0 A\"]") +
+                   tube("name=\"b\"\npreset = \"paper-mwcnt\"\ncells_per_element = 3\nelements = 5\ncenter = [\"0 A\", "
+                        "\"60 A\", \"0 A\"]") +
                    kStage,
                {"'tube[1].cells_per_element'"});
 }
@@ -544,7 +589,8 @@ TEST(Subprocess, ArgumentsReachTheProgramVerbatim) {
   const std::string odd = d.path + "/o';touch PWNED;'$(touch PWNED2)";
   std::string why;
   // /bin/sh here is the program under test's stand-in: it sees the argument as $1
-  EXPECT_EQ(run_program({"/bin/sh", "-c", "[ \"$1\" = \"$2\" ] && touch \"$1\"", "sh", odd, odd}, false, &why), 0) << why;
+  EXPECT_EQ(run_program({"/bin/sh", "-c", "[ \"$1\" = \"$2\" ] && touch \"$1\"", "sh", odd, odd}, false, &why), 0)
+      << why;
   EXPECT_TRUE(std::filesystem::exists(odd));
   EXPECT_FALSE(std::filesystem::exists("PWNED"));
   EXPECT_FALSE(std::filesystem::exists(d.path + "/PWNED2"));

@@ -62,9 +62,10 @@ TYPED_TEST(EnergyConservation, TotalFormulationSecondOrderNoDrift) {
     const EnergyRun a = bending_energy<TypeParam>("total", integ, 9.0, ps, 5);
     const EnergyRun b = bending_energy<TypeParam>("total", integ, 4.5, ps, 10);
     const double ratio = a.fluctuation / b.fluctuation;
-    std::printf("[ total / %s ] E = %.4f eV; fluctuation %.3e eV (9 fs), %.3e eV (4.5 fs): ratio %.3f; drift over "
-                "%.0f ps %.1e eV (%.1e of the fluctuation)\n",
-                integ, a.mean, a.fluctuation, b.fluctuation, ratio, ps, a.drift, a.drift / a.fluctuation);
+    std::printf(
+        "[ total / %s ] E = %.4f eV; fluctuation %.3e eV (9 fs), %.3e eV (4.5 fs): ratio %.3f; drift over "
+        "%.0f ps %.1e eV (%.1e of the fluctuation)\n",
+        integ, a.mean, a.fluctuation, b.fluctuation, ratio, ps, a.drift, a.drift / a.fluctuation);
     EXPECT_GT(a.mean, 100.0);  // a real deformation: the tube bends by ~30 degrees
     EXPECT_NEAR(ratio, 4.0, 0.5) << integ;
     EXPECT_LT(a.fluctuation, 1e-3 * a.mean) << integ;
@@ -82,11 +83,12 @@ TYPED_TEST(EnergyConservation, IncrementalFormulationMeasured) {
   const double ps = 9.0 * backend_share<TypeParam>(5);
   const EnergyRun a = bending_energy<TypeParam>("incremental", "velocity_verlet", 9.0, ps, 5);
   const EnergyRun b = bending_energy<TypeParam>("incremental", "velocity_verlet", 4.5, ps, 10);
-  std::printf("[ incremental / velocity_verlet ] E = %.4f eV; fluctuation %.3e eV (9 fs), %.3e eV (4.5 fs): ratio "
-              "%.3f; drift over %.0f ps %.2e eV (9 fs), %.2e eV (4.5 fs)\n",
-              a.mean, a.fluctuation, b.fluctuation, a.fluctuation / b.fluctuation, ps, a.drift, b.drift);
+  std::printf(
+      "[ incremental / velocity_verlet ] E = %.4f eV; fluctuation %.3e eV (9 fs), %.3e eV (4.5 fs): ratio "
+      "%.3f; drift over %.0f ps %.2e eV (9 fs), %.2e eV (4.5 fs)\n",
+      a.mean, a.fluctuation, b.fluctuation, a.fluctuation / b.fluctuation, ps, a.drift, b.drift);
   EXPECT_GT(std::fabs(a.drift), 0.5 * a.fluctuation);  // secular, not a bounded fluctuation
-  EXPECT_NEAR(a.drift / b.drift, 2.0, 0.4);              // first order in dt
+  EXPECT_NEAR(a.drift / b.drift, 2.0, 0.4);            // first order in dt
   EXPECT_LT(std::fabs(a.drift), 0.1 * a.mean);
 }
 
@@ -112,9 +114,10 @@ TYPED_TEST(Objectivity, IncrementalFormulationErrorMeasured) {
   // carried by exact rotations: their magnitudes stay to round-off.
   const ObjectivityResult coarse = turn_chain<TypeParam, BondForces<TypeParam>>(63);
   const ObjectivityResult fine = turn_chain<TypeParam, BondForces<TypeParam>>(630);
-  std::printf("[ incremental, 360 deg ] largest relative change: 0.0997 rad/step force %.3e moment %.3e; 0.00997 "
-              "rad/step force %.3e moment %.3e\n",
-              coarse.force, coarse.moment, fine.force, fine.moment);
+  std::printf(
+      "[ incremental, 360 deg ] largest relative change: 0.0997 rad/step force %.3e moment %.3e; 0.00997 "
+      "rad/step force %.3e moment %.3e\n",
+      coarse.force, coarse.moment, fine.force, fine.moment);
   EXPECT_GT(coarse.force, 1e-3);  // the error is real, and reported, not hidden
   EXPECT_NEAR(coarse.force / fine.force, 10.0, 1.5);
   EXPECT_LT(coarse.moment, 1e-11);
@@ -130,9 +133,10 @@ TYPED_TEST(LargeDeformation, BondBentAndTwistedBeyond90DegreesStraightens) {
   const double a = 100.0 * M_PI / 180.0;
   for (const char* f : {"total", "incremental"}) {
     const StraighteningRun r = bend_twist_bond<TypeParam>(f, a);
-    std::printf("[ %s ] bond turned %.1f deg (energy %.3e eV), released: relative rotation %.3e deg after %ld steps, "
-                "bond energy %.2e eV\n",
-                f, r.bent_angle * 180 / M_PI, r.bent_energy, r.final_angle * 180 / M_PI, r.release_steps, r.final_energy);
+    std::printf(
+        "[ %s ] bond turned %.1f deg (energy %.3e eV), released: relative rotation %.3e deg after %ld steps, "
+        "bond energy %.2e eV\n",
+        f, r.bent_angle * 180 / M_PI, r.bent_energy, r.final_angle * 180 / M_PI, r.release_steps, r.final_energy);
     EXPECT_NEAR(r.bent_angle, std::sqrt(2.0) * a, 0.01) << f;
     EXPECT_TRUE(r.finite) << f;
     EXPECT_LT(r.quaternion_error, 1e-12) << f;
@@ -146,9 +150,10 @@ TYPED_TEST(LargeDeformation, BondBentAndTwistedBeyond90DegreesStraightens) {
 TYPED_TEST(LargeDeformation, TubeBentIntoAFullCircleStraightens) {
   for (const char* f : {"total", "incremental"}) {
     const StraighteningRun r = release_circle<TypeParam>(f, 40, 2000, 6000, 1.5);
-    std::printf("[ %s ] full circle: turning angle %.3f rad, bond energy %.1f eV; released: turning angle %.3e rad, "
-                "bond energy %.2e eV\n",
-                f, r.bent_angle, r.bent_energy, r.final_angle, r.final_energy);
+    std::printf(
+        "[ %s ] full circle: turning angle %.3f rad, bond energy %.1f eV; released: turning angle %.3e rad, "
+        "bond energy %.2e eV\n",
+        f, r.bent_angle, r.bent_energy, r.final_angle, r.final_energy);
     EXPECT_NEAR(r.bent_angle, 2 * M_PI * 39.0 / 40.0, 0.1) << f;  // the chord between end centres turns 39/40 of 2 pi
     EXPECT_TRUE(r.finite) << f;
     EXPECT_LT(r.quaternion_error, 1e-12) << f;

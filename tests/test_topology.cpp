@@ -44,8 +44,9 @@ void expect_tube_index_adjacency(const HostSystem& h, const ChainTopology& t) {
 std::string tubes_scene(const std::vector<int>& elements, const std::string& rule) {
   std::string s = "[scene]\nname = \"topo\"\neffects = [\"vdw\"]\n[vdw]\nrule = \"" + rule + "\"\n";
   for (std::size_t k = 0; k < elements.size(); ++k)
-    s += "[[tube]]\nname = \"t" + std::to_string(k) + "\"\npreset = \"paper-mwcnt\"\nelements = " +
-         std::to_string(elements[k]) + "\ncenter = [\"0 A\", \"" + std::to_string(200.0 * k) + " A\", \"0 A\"]\n";
+    s += "[[tube]]\nname = \"t" + std::to_string(k) +
+         "\"\npreset = \"paper-mwcnt\"\nelements = " + std::to_string(elements[k]) + "\ncenter = [\"0 A\", \"" +
+         std::to_string(200.0 * k) + " A\", \"0 A\"]\n";
   return s + "[[stage]]\nsteps = 1\n";
 }
 
@@ -229,7 +230,7 @@ TYPED_TEST(ChainTopologyTest, SplitTubeEndsInteractThroughVdw) {
     recompute_chain_topology(s, mask);
     EXPECT_FALSE(nl.needs_rebuild(s));  // nothing moved ...
     nl.invalidate();
-    EXPECT_TRUE(nl.needs_rebuild(s));   // ... but the topology changed
+    EXPECT_TRUE(nl.needs_rebuild(s));  // ... but the topology changed
     nl.build(s);
     EXPECT_TRUE(listed(nl, 19, 20));
     EXPECT_TRUE(listed(nl, 20, 19));

@@ -43,7 +43,8 @@ std::vector<VdwKnobs> all_knobs() {
 
 double max_norm(const std::vector<double>& F) {
   double m = 0;
-  for (std::size_t i = 0; i < F.size(); i += 3) m = std::max(m, std::sqrt(F[i] * F[i] + F[i + 1] * F[i + 1] + F[i + 2] * F[i + 2]));
+  for (std::size_t i = 0; i < F.size(); i += 3)
+    m = std::max(m, std::sqrt(F[i] * F[i] + F[i + 1] * F[i + 1] + F[i + 2] * F[i + 2]));
   return m;
 }
 
@@ -155,7 +156,8 @@ TEST(VdwEq2Table, Eq1IsItsSmallDLimit) {
   // (3.3% at D0, where it peaks). Fig. 3 shows no number; 5% bounds the measured maximum.
   const double depth = std::fabs(law_energy(law, p.D0));
   double worst = 0;
-  for (double D = p.D0; D < 2.99; D += 0.01) worst = std::max(worst, std::fabs(law_energy(law, D) - vdw_energy_eq1(p, D)) / depth);
+  for (double D = p.D0; D < 2.99; D += 0.01)
+    worst = std::max(worst, std::fabs(law_energy(law, D) - vdw_energy_eq1(p, D)) / depth);
   std::printf("max |Eq2 - Eq1| / depth for D in [D0, 3]: %.4f\n", worst);
   EXPECT_LT(worst, 0.05);
 }
@@ -337,7 +339,10 @@ TYPED_TEST(VdwModels, CrossingTubesScaleAsOneOverSinTheta) {
     for (int m = 0; m < 20000; ++m) {
       const double a = -amax + (m + 0.5) * (2 * amax / 20000), Lh = std::sqrt(L * L + a * a);
       double V, dV;
-      if (k.cutoff == "hard") hard.energy_at(Lh, V, dV); else tap.energy_at(Lh, V, dV);
+      if (k.cutoff == "hard")
+        hard.energy_at(Lh, V, dV);
+      else
+        tap.energy_at(Lh, V, dV);
       integral += V * (2 * amax / 20000);
     }
     const double tol = k.cutoff == "hard" ? 5e-3 : 2e-3;
@@ -369,12 +374,12 @@ TYPED_TEST(VdwModels, MultiRuleSymmetricUnderTubeExchange) {
   const Scene sc = parse_paper_scene(two_tube_scene(k, 18, 26, 24.0, 2.1, 40), "test");
   const HostSystem h = build_system(sc);
   // swap: elements of b first, then a
-  std::string text = "[scene]\nname = \"x\"\neffects = [\"vdw\"]\n"
-                     "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 26\n"
-                     "center = [\"2.1 A\", \"24.0 A\", \"0 A\"]\ndirection = [" +
-                     std::to_string(std::cos(40 * M_PI / 180)) + ", 0.0, " + std::to_string(std::sin(40 * M_PI / 180)) +
-                     "]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 18\n" + k.toml() +
-                     "[[stage]]\nsteps = 1\n";
+  std::string text =
+      "[scene]\nname = \"x\"\neffects = [\"vdw\"]\n"
+      "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 26\n"
+      "center = [\"2.1 A\", \"24.0 A\", \"0 A\"]\ndirection = [" +
+      std::to_string(std::cos(40 * M_PI / 180)) + ", 0.0, " + std::to_string(std::sin(40 * M_PI / 180)) +
+      "]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 18\n" + k.toml() + "[[stage]]\nsteps = 1\n";
   const Scene sw = parse_paper_scene(text, "test");
   const HostSystem hs = build_system(sw);
   // use exactly the same coordinates, reordered
@@ -418,8 +423,8 @@ TYPED_TEST(VdwModels, ParallelTubesBalanceAtTheLawsEquilibrium) {
     return fy;
   };
   const double at_eq2 = pull(L0_eq2), at_eq1 = pull(p.L0);
-  std::printf("pull on the short tube: %.3e eV/A at Eq. (2)'s L0 = %.4f A, %.3e eV/A at Eq. (1)'s L0 = %.4f A\n", at_eq2,
-              L0_eq2, at_eq1, p.L0);
+  std::printf("pull on the short tube: %.3e eV/A at Eq. (2)'s L0 = %.4f A, %.3e eV/A at Eq. (1)'s L0 = %.4f A\n",
+              at_eq2, L0_eq2, at_eq1, p.L0);
   EXPECT_LT(std::fabs(at_eq2), 1e-8);
   EXPECT_GT(std::fabs(at_eq1), 0.3);
 }
@@ -461,14 +466,17 @@ TEST(VdwModelsParity, MultiRuleOpenMPEqualsSerialBitwise) {
 
 TEST(VdwModelsScene, KeysAreValidated) {
   auto scene = [](const std::string& vdw) {
-    return "[scene]\nname = \"t\"\neffects = [\"vdw\"]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 4\n"
-           "[vdw]\n" + vdw + "[[stage]]\nsteps = 1\n";
+    return "[scene]\nname = \"t\"\neffects = [\"vdw\"]\n[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = "
+           "4\n"
+           "[vdw]\n" +
+           vdw + "[[stage]]\nsteps = 1\n";
   };
   const Scene d = parse_paper_scene(scene(""), "ok.toml");
   EXPECT_EQ(d.vdw.rule, VdwRule::Nearest);  // the paper's choices are the defaults
   EXPECT_EQ(d.vdw.energy, VdwEnergy::Eq1);
   EXPECT_EQ(d.vdw.cutoff, VdwCutoff::Hard);
-  const Scene t = parse_paper_scene(scene("rule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\ntaper_width = \"8 A\"\n"), "ok.toml");
+  const Scene t = parse_paper_scene(
+      scene("rule = \"multi\"\nenergy = \"eq2\"\ncutoff = \"tapered\"\ntaper_width = \"8 A\"\n"), "ok.toml");
   EXPECT_EQ(t.vdw.rule, VdwRule::Multi);
   EXPECT_DOUBLE_EQ(t.vdw.taper_width, 8.0);
   auto fails_with = [&](const std::string& vdw, const std::string& what) {

@@ -19,8 +19,12 @@ std::string two_tubes(double distance_A, double angle_deg, double shift_A) {
   return "[scene]\nname = \"pair\"\neffects = [\"vdw\"]\n"
          "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 30\n"
          "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 30\n"
-         "center = [\"" + std::to_string(shift_A) + " A\", \"" + std::to_string(distance_A) + " A\", \"0 A\"]\n"
-         "direction = [" + std::to_string(std::cos(a)) + ", 0.0, " + std::to_string(std::sin(a)) + "]\n"
+         "center = [\"" +
+         std::to_string(shift_A) + " A\", \"" + std::to_string(distance_A) +
+         " A\", \"0 A\"]\n"
+         "direction = [" +
+         std::to_string(std::cos(a)) + ", 0.0, " + std::to_string(std::sin(a)) +
+         "]\n"
          "[[stage]]\nsteps = 1\n";
 }
 
@@ -139,7 +143,8 @@ std::vector<double> host_nearest_forces(const HostSystem& h, const PeriodicBox& 
 
 std::string generated_vdw_scene(const std::string& type, int elements, int tube_elements) {
   return "[scene]\nname = \"gen\"\neffects = [\"vdw\"]\n"
-         "[generator]\ntype = \"" + type + "\"\nelements = " + std::to_string(elements) +
+         "[generator]\ntype = \"" +
+         type + "\"\nelements = " + std::to_string(elements) +
          "\nseed = 3\npreset = \"paper-mwcnt\"\ntube_elements = " + std::to_string(tube_elements) +
          "\n[vdw]\nskin = \"10 A\"\n[[stage]]\nsteps = 1\n";
 }

@@ -29,13 +29,18 @@ std::vector<double> grid(double t_end, int n) {
 // A clamped `n`-element tube, preloaded at the tip, then released undamped.
 std::string vibration_scene(int n, long swing_steps) {
   return "[scene]\nname = \"vibration-test\"\neffects = [\"bonds\", \"local_damping\"]\nanalysis = \"vibration\"\n"
-         "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = " + std::to_string(n) + "\n"
+         "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = " +
+         std::to_string(n) +
+         "\n"
          "[[group]]\nname = \"clamp\"\ntube = \"t\"\nelements = [0, 0]\n"
          "[[group]]\nname = \"tip\"\ntube = \"t\"\nelements = [-1, -1]\n"
          "[[stage]]\nname = \"preload\"\nsteps = 100000\nmin_steps = 500\nuntil_max_force = \"1e-4 eV/A\"\n"
          "  [[stage.action]]\n  type = \"fix\"\n  group = \"clamp\"\n"
-         "  [[stage.action]]\n  type = \"force\"\n  group = \"tip\"\n  value = [\"0 eV/A\", \"0.02 eV/A\", \"0 eV/A\"]\n"
-         "[[stage]]\nname = \"swing\"\nsteps = " + std::to_string(swing_steps) + "\n"
+         "  [[stage.action]]\n  type = \"force\"\n  group = \"tip\"\n  value = [\"0 eV/A\", \"0.02 eV/A\", \"0 "
+         "eV/A\"]\n"
+         "[[stage]]\nname = \"swing\"\nsteps = " +
+         std::to_string(swing_steps) +
+         "\n"
          "  [stage.damping]\n  local_alpha = 0\n"
          "  [[stage.action]]\n  type = \"fix\"\n  group = \"clamp\"\n"
          "[output]\nthermo_every = 20\n";

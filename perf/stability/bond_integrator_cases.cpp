@@ -29,10 +29,11 @@ template <class E>
 bool conservation() {
   const long steps = scaled(100000);
   bool ok = true;
-  std::printf("Undamped free 20-element tube, random velocities and spins plus a drift and a rigid spin; %ld steps "
-              "at dt = 0.5 dt_c; drift = largest |P - P0|/|P0| and |L - L0|/|L0| (L about the initial centroid, spins "
-              "included) sampled every 100 steps. Criterion: < 1e-10.\n\n",
-              steps);
+  std::printf(
+      "Undamped free 20-element tube, random velocities and spins plus a drift and a rigid spin; %ld steps "
+      "at dt = 0.5 dt_c; drift = largest |P - P0|/|P0| and |L - L0|/|L0| (L about the initial centroid, spins "
+      "included) sampled every 100 steps. Criterion: < 1e-10.\n\n",
+      steps);
   std::printf("| bonds | integrator | momentum drift | angular momentum drift | |\n|---|---|---|---|---|\n");
   for (const char* f : {"incremental", "total"})
     for (const char* integ : {"leapfrog", "velocity_verlet"}) {
@@ -50,9 +51,10 @@ bool conservation() {
       ok = ok && good;
       std::printf("| %s | %s | %.2e | %.2e | %s |\n", f, integ, d.momentum, d.angular_momentum, pass(good));
     }
-  std::printf("\nForce and torque sums (three tubes, bonds + vdW, a parallel and a crossing pair, after %ld undamped "
-              "steps): |sum F| / max |F| and |sum (x x F + T)| / max |x x F + T|. Criterion: < 1e-12.\n\n",
-              scaled(10000));
+  std::printf(
+      "\nForce and torque sums (three tubes, bonds + vdW, a parallel and a crossing pair, after %ld undamped "
+      "steps): |sum F| / max |F| and |sum (x x F + T)| / max |x x F + T|. Criterion: < 1e-12.\n\n",
+      scaled(10000));
   std::printf("| bonds | force sum | torque sum | |\n|---|---|---|---|\n");
   for (const char* f : {"incremental", "total"}) {
     const LoadSums s = load_sums<E>(f, scaled(10000));
@@ -69,13 +71,15 @@ bool energy() {
   const double long_ps = quick ? 90.0 : 9000.0, pair_ps = quick ? 45.0 : 900.0;
   const long every = quick ? 1 : 10;
   bool ok = true;
-  std::printf("Free 20-element tube set bending (about 30 degrees, E ~ 184 eV), undamped. Total energy with the "
-              "kinetic energy at full steps (velocity Verlet's own; leapfrog's v(t - dt/2) + dt/2 F/m), sampled every "
-              "%ld step(s). Fluctuation = max - min; drift = fitted linear change over the run. Criteria (total "
-              "formulation): fluctuation ratio for dt -> dt/2 within 4 +- 0.5; |drift| < 0.1 x fluctuation.\n\n",
-              every);
-  std::printf("| bonds | integrator | run | E (eV) | fluctuation (eV) | drift (eV) | drift / fluctuation |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "Free 20-element tube set bending (about 30 degrees, E ~ 184 eV), undamped. Total energy with the "
+      "kinetic energy at full steps (velocity Verlet's own; leapfrog's v(t - dt/2) + dt/2 F/m), sampled every "
+      "%ld step(s). Fluctuation = max - min; drift = fitted linear change over the run. Criteria (total "
+      "formulation): fluctuation ratio for dt -> dt/2 within 4 +- 0.5; |drift| < 0.1 x fluctuation.\n\n",
+      every);
+  std::printf(
+      "| bonds | integrator | run | E (eV) | fluctuation (eV) | drift (eV) | drift / fluctuation |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (const char* f : {"total", "incremental"})
     for (const char* integ : {"velocity_verlet", "leapfrog"}) {
       EnergyRun l;
@@ -113,11 +117,12 @@ bool energy() {
 template <class E>
 bool objectivity() {
   bool ok = true;
-  std::printf("A 6-element chain prestressed (stretch, bend, shear, twist), turned rigidly through 360 degrees about "
-              "a tilted axis through an off-chain point; positions and orientations set exactly on the turned state "
-              "each step, velocities = the chord over the step and the exact spin. Largest change of any bond's force "
-              "and moment magnitude over the turn, relative to the largest initial one. Criterion (total): < 1e-12; "
-              "incremental: measured.\n\n");
+  std::printf(
+      "A 6-element chain prestressed (stretch, bend, shear, twist), turned rigidly through 360 degrees about "
+      "a tilted axis through an off-chain point; positions and orientations set exactly on the turned state "
+      "each step, velocities = the chord over the step and the exact spin. Largest change of any bond's force "
+      "and moment magnitude over the turn, relative to the largest initial one. Criterion (total): < 1e-12; "
+      "incremental: measured.\n\n");
   std::printf("| bonds | rad per step | steps | force change | moment change | |\n|---|---|---|---|---|---|\n");
   for (int steps : {63, 630, 6283}) {
     const ObjectivityResult t = turn_chain<E, BondForcesTotal<E>>(steps);
@@ -135,12 +140,14 @@ bool objectivity() {
 template <class E>
 bool large_deformation() {
   bool ok = true;
-  std::printf("(a) Two-element tube: element 1 turned by 100 degrees of bend and 100 of twist (141 degrees of "
-              "relative rotation) in 3000 steps with element 0 clamped, then released into local damping (0.7) until "
-              "the residual is below 1e-6 eV/A. Criterion: finite, bond energy back to < 1e-8 of the bent one, "
-              "| |q| - 1 | < 1e-12.\n\n");
-  std::printf("| bonds | turned (deg) | energy (eV) | release steps | final relative rotation (deg) | final energy (eV) | "
-              "max | |q|-1 | | |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "(a) Two-element tube: element 1 turned by 100 degrees of bend and 100 of twist (141 degrees of "
+      "relative rotation) in 3000 steps with element 0 clamped, then released into local damping (0.7) until "
+      "the residual is below 1e-6 eV/A. Criterion: finite, bond energy back to < 1e-8 of the bent one, "
+      "| |q| - 1 | < 1e-12.\n\n");
+  std::printf(
+      "| bonds | turned (deg) | energy (eV) | release steps | final relative rotation (deg) | final energy (eV) | "
+      "max | |q|-1 | | |\n|---|---|---|---|---|---|---|---|\n");
   for (const char* f : {"total", "incremental"}) {
     const StraighteningRun r = bend_twist_bond<E>(f, 100.0 * M_PI / 180.0);
     const bool good = r.finite && r.final_energy < 1e-8 * r.bent_energy && r.quaternion_error < 1e-12;
@@ -149,14 +156,16 @@ bool large_deformation() {
                 r.release_steps, r.final_angle * 180 / M_PI, r.final_energy, r.quaternion_error, pass(good));
   }
   const long release = scaled(10000000);
-  std::printf("\n(b) 40-element tube bent into a full circle by the bend_loop drive (2000 steps, 11 888 eV stored), "
-              "then released: with viscous damping 1.5/ps for 6000 steps (it straightens), and undamped for up to %ld "
-              "steps (a long, violent free vibration: total energy and quaternion norms), velocity Verlet at 0.5 dt_c. "
-              "Criterion: finite, | |q| - 1 | < 1e-12; damped: turning angle < 0.05 rad; a run the stability guard "
-              "stops has ended cleanly (no NaN), and that is reported.\n\n",
-              release);
-  std::printf("| bonds | release | steps run | turning angle bent / final (rad) | bond energy bent / final (eV) | total "
-              "energy at release / end (eV) | max | |q|-1 | | |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n(b) 40-element tube bent into a full circle by the bend_loop drive (2000 steps, 11 888 eV stored), "
+      "then released: with viscous damping 1.5/ps for 6000 steps (it straightens), and undamped for up to %ld "
+      "steps (a long, violent free vibration: total energy and quaternion norms), velocity Verlet at 0.5 dt_c. "
+      "Criterion: finite, | |q| - 1 | < 1e-12; damped: turning angle < 0.05 rad; a run the stability guard "
+      "stops has ended cleanly (no NaN), and that is reported.\n\n",
+      release);
+  std::printf(
+      "| bonds | release | steps run | turning angle bent / final (rad) | bond energy bent / final (eV) | total "
+      "energy at release / end (eV) | max | |q|-1 | | |\n|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> stops;
   for (const char* f : {"total", "incremental"})
     for (double rate : {1.5, 0.0}) {
@@ -179,21 +188,24 @@ template <class E>
 bool time_step() {
   bool ok = true;
   const long steps = quick ? 1500 : 20000;
-  std::printf("Free 30-element tube with small random velocities, %ld steps; unstable = the stability guard fires or "
-              "the total energy grows tenfold. Threshold bisected over [0.5, 2] dt_c to 0.1%%. Predicted: dt_c = "
-              "min(sqrt(m/(kn A)), sqrt(m/(ks A)), sqrt(I/(kn Ib)), sqrt(I/(ks J))) = 18.04 fs (critical_time_step), "
-              "divided by sqrt(1 + alpha) with local damping. Criterion: within 20%%.\n\n",
-              steps);
+  std::printf(
+      "Free 30-element tube with small random velocities, %ld steps; unstable = the stability guard fires or "
+      "the total energy grows tenfold. Threshold bisected over [0.5, 2] dt_c to 0.1%%. Predicted: dt_c = "
+      "min(sqrt(m/(kn A)), sqrt(m/(ks A)), sqrt(I/(kn Ib)), sqrt(I/(ks J))) = 18.04 fs (critical_time_step), "
+      "divided by sqrt(1 + alpha) with local damping. Criterion: within 20%%.\n\n",
+      steps);
   std::printf("| integrator | local damping | measured threshold (dt / predicted dt_c) | |\n|---|---|---|---|\n");
   for (const char* integ : {"leapfrog", "velocity_verlet"})
     for (double alpha : {0.0, 0.7}) {
       const double f = instability_threshold<E>(integ, 11, steps, alpha);
       const bool good = std::fabs(f - 1) < 0.2;
       ok = ok && (alpha > 0 || good);  // the damped rule is a bound, reported
-      std::printf("| %s | %.1f | %.4f | %s |\n", integ, alpha, f, alpha > 0 ? (good ? "pass" : "measured") : pass(good));
+      std::printf("| %s | %.1f | %.4f | %s |\n", integ, alpha, f,
+                  alpha > 0 ? (good ? "pass" : "measured") : pass(good));
     }
-  std::printf("\nRuns at 1.5 dt_c (allow_above_critical = true), health checked every 100 steps as in the run loop. "
-              "Criterion: stopped by the stability guard with a clear message while the state is still finite.\n\n");
+  std::printf(
+      "\nRuns at 1.5 dt_c (allow_above_critical = true), health checked every 100 steps as in the run loop. "
+      "Criterion: stopped by the stability guard with a clear message while the state is still finite.\n\n");
   std::printf("| bonds | stopped at step | state finite | message |\n|---|---|---|---|\n");
   for (const char* f : {"incremental", "total"}) {
     const GuardStop g = run_above_critical<E>(f, 1.5, 100000);
@@ -209,13 +221,19 @@ int run_case(const std::string& c) {
   const auto t0 = std::chrono::steady_clock::now();
   std::printf("## Backend %s\n\n", E::name());
   bool ok = false;
-  if (c == "conservation") ok = conservation<E>();
-  else if (c == "energy") ok = energy<E>();
-  else if (c == "objectivity") ok = objectivity<E>();
-  else if (c == "large_deformation") ok = large_deformation<E>();
-  else if (c == "time_step") ok = time_step<E>();
+  if (c == "conservation")
+    ok = conservation<E>();
+  else if (c == "energy")
+    ok = energy<E>();
+  else if (c == "objectivity")
+    ok = objectivity<E>();
+  else if (c == "large_deformation")
+    ok = large_deformation<E>();
+  else if (c == "time_step")
+    ok = time_step<E>();
   else {
-    std::fprintf(stderr, "unknown case '%s' (conservation, energy, objectivity, large_deformation, time_step)\n", c.c_str());
+    std::fprintf(stderr, "unknown case '%s' (conservation, energy, objectivity, large_deformation, time_step)\n",
+                 c.c_str());
     return 2;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -233,8 +251,10 @@ int main(int argc, char** argv) {
   const std::string c = argv[1];
   std::string backend = "serial";
   for (int k = 2; k < argc; ++k) {
-    if (!std::strcmp(argv[k], "--quick")) quick = true;
-    else if (!std::strcmp(argv[k], "--backend") && k + 1 < argc) backend = argv[++k];
+    if (!std::strcmp(argv[k], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[k], "--backend") && k + 1 < argc)
+      backend = argv[++k];
     else {
       std::fprintf(stderr, "unknown option '%s'\n", argv[k]);
       return 2;

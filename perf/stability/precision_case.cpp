@@ -53,13 +53,15 @@ template <class E>
 void long_runs() {
   const double ps = quick ? 90.0 : 9000.0;  // 10^6 steps at 9 fs (quick: 10^4)
   const long every = 10;
-  std::printf("### (a) Long undamped run\n\nFree 20-element tube set bending (case 2's scene, E ~ 184 eV), velocity "
-              "Verlet at 9 fs, %.0f ps (%ld steps), total energy sampled every %ld steps. Fluctuation = max - min; "
-              "drift = fitted linear change over the run; the drift counts as secular when it exceeds 0.1 x the "
-              "fluctuation (case 2's criterion).\n\n",
-              ps, std::lround(ps / 9e-3), every);
-  std::printf("| bonds | forces | E (eV) | fluctuation (eV) | drift (eV) | drift / fluctuation | wall (s) |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "### (a) Long undamped run\n\nFree 20-element tube set bending (case 2's scene, E ~ 184 eV), velocity "
+      "Verlet at 9 fs, %.0f ps (%ld steps), total energy sampled every %ld steps. Fluctuation = max - min; "
+      "drift = fitted linear change over the run; the drift counts as secular when it exceeds 0.1 x the "
+      "fluctuation (case 2's criterion).\n\n",
+      ps, std::lround(ps / 9e-3), every);
+  std::printf(
+      "| bonds | forces | E (eV) | fluctuation (eV) | drift (eV) | drift / fluctuation | wall (s) |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (const char* f : {"total", "incremental"})
     for (const char* prec : {"double", "mixed"}) {
       double sec = 0;
@@ -67,10 +69,11 @@ void long_runs() {
       std::printf("| %s | %s | %.6f | %.3e | %.3e | %.2e | %.1f |\n", f, prec, r.mean, r.fluctuation, r.drift,
                   r.drift / r.fluctuation, sec);
       char b[400];
-      std::snprintf(b, sizeof b,
-                    "{\"part\": \"long\", \"bonds\": \"%s\", \"forces\": \"%s\", \"dt_fs\": 9, \"ps\": %.1f, \"steps\": %ld, "
-                    "\"E\": %.10g, \"fluctuation\": %.6e, \"drift\": %.6e, \"wall_s\": %.3f}",
-                    f, prec, ps, std::lround(ps / 9e-3), r.mean, r.fluctuation, r.drift, sec);
+      std::snprintf(
+          b, sizeof b,
+          "{\"part\": \"long\", \"bonds\": \"%s\", \"forces\": \"%s\", \"dt_fs\": 9, \"ps\": %.1f, \"steps\": %ld, "
+          "\"E\": %.10g, \"fluctuation\": %.6e, \"drift\": %.6e, \"wall_s\": %.3f}",
+          f, prec, ps, std::lround(ps / 9e-3), r.mean, r.fluctuation, r.drift, sec);
       add_json(b);
     }
   std::printf("\n");
@@ -79,12 +82,14 @@ void long_runs() {
 template <class E>
 void dt_series() {
   const double ps = quick ? 9.0 : 22.5;  // the same simulated span for every dt
-  std::printf("### (b) Energy fluctuation against dt\n\nSame scene, %.0f ps per run, every step sampled. The "
-              "integrator's fluctuation falls as dt^2 (ratio 4 per halving); the mixed run's stops falling where the "
-              "float laws' energy noise (~gamma E_bond, gamma = 1.4e-6) takes over.\n\n",
-              ps);
-  std::printf("| bonds | dt (fs) | double fluctuation (eV) | mixed fluctuation (eV) | mixed / double | "
-              "double ratio to dt/2 | mixed ratio to dt/2 |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "### (b) Energy fluctuation against dt\n\nSame scene, %.0f ps per run, every step sampled. The "
+      "integrator's fluctuation falls as dt^2 (ratio 4 per halving); the mixed run's stops falling where the "
+      "float laws' energy noise (~gamma E_bond, gamma = 1.4e-6) takes over.\n\n",
+      ps);
+  std::printf(
+      "| bonds | dt (fs) | double fluctuation (eV) | mixed fluctuation (eV) | mixed / double | "
+      "double ratio to dt/2 | mixed ratio to dt/2 |\n|---|---|---|---|---|---|---|\n");
   for (const char* f : {"total", "incremental"}) {
     const std::vector<double> dts{9.0, 4.5, 0.9, 0.45, 0.18, 0.09};
     std::vector<double> fd, fm;
@@ -126,9 +131,10 @@ void refusals(const std::string& dir) {
     closedir(d);
   }
   std::sort(files.begin(), files.end());
-  std::printf("### (c) Where mixed is refused\n\nEvery scene in configs/ with `--set precision.forces=\"mixed\"`: "
-              "the stop tolerances it asks for, the float resolution of the residual there "
-              "(src/run/precision_policy.hpp), and the verdict.\n\n");
+  std::printf(
+      "### (c) Where mixed is refused\n\nEvery scene in configs/ with `--set precision.forces=\"mixed\"`: "
+      "the stop tolerances it asks for, the float resolution of the residual there "
+      "(src/run/precision_policy.hpp), and the verdict.\n\n");
   std::printf("| scene | until_max_force (eV/A) | float floor (eV/A) | mixed |\n|---|---|---|---|\n");
   for (const std::string& f : files) {
     std::vector<std::string> ov{"precision.forces=\"mixed\""};
@@ -164,7 +170,8 @@ void refusals(const std::string& dir) {
     std::printf("| %s | %s | %s | %s |\n", f.c_str(), tols.empty() ? "-" : tols.c_str(),
                 floors.empty() ? "-" : floors.c_str(), verdict.c_str());
     char b[512];
-    std::snprintf(b, sizeof b, "{\"part\": \"refusal\", \"scene\": \"%s\", \"tolerances\": \"%s\", \"floors\": \"%s\", "
+    std::snprintf(b, sizeof b,
+                  "{\"part\": \"refusal\", \"scene\": \"%s\", \"tolerances\": \"%s\", \"floors\": \"%s\", "
                   "\"refused\": %s}",
                   f.c_str(), tols.c_str(), floors.c_str(), verdict == "runs" ? "false" : "true");
     add_json(b);
@@ -177,12 +184,17 @@ void refusals(const std::string& dir) {
 int main(int argc, char** argv) {
   std::string backend = "serial", json_path, configs;
   for (int k = 1; k < argc; ++k) {
-    if (!std::strcmp(argv[k], "--quick")) quick = true;
-    else if (!std::strcmp(argv[k], "--refusals") && k + 1 < argc) configs = argv[++k];
-    else if (!std::strcmp(argv[k], "--backend") && k + 1 < argc) backend = argv[++k];
-    else if (!std::strcmp(argv[k], "--json") && k + 1 < argc) json_path = argv[++k];
+    if (!std::strcmp(argv[k], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[k], "--refusals") && k + 1 < argc)
+      configs = argv[++k];
+    else if (!std::strcmp(argv[k], "--backend") && k + 1 < argc)
+      backend = argv[++k];
+    else if (!std::strcmp(argv[k], "--json") && k + 1 < argc)
+      json_path = argv[++k];
     else {
-      std::fprintf(stderr, "usage: precision_case [--backend serial|openmp|cuda] [--quick] [--json FILE] [--refusals DIR]\n");
+      std::fprintf(stderr,
+                   "usage: precision_case [--backend serial|openmp|cuda] [--quick] [--json FILE] [--refusals DIR]\n");
       return 2;
     }
   }

@@ -87,7 +87,8 @@ double mean_pair_spacing(const std::vector<double>& x, int first_a, int count_a,
   for (int i = first_a + count_a / 4; i < first_a + count_a - count_a / 4; ++i) {
     double best = std::numeric_limits<double>::max();
     for (int j = first_b; j < first_b + count_b; ++j) {
-      const double d = std::hypot(std::hypot(x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1]), x[3 * i + 2] - x[3 * j + 2]);
+      const double d =
+          std::hypot(std::hypot(x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1]), x[3 * i + 2] - x[3 * j + 2]);
       best = std::min(best, d);
     }
     sum += best;

@@ -6,16 +6,16 @@
 namespace cntdem {
 
 struct RingAnalysis {
-  double radius = 0;               // A, fitted circle through the element centres
-  double curvature = 0;            // 1/A, = 1/radius
-  double max_local_curvature = 0;  // 1/A, largest bend angle per spacing along the chain
-  double turning_angle = 0;        // rad, polar angle swept by the chain around the centre
-  double overlap_length = 0;       // A, (turning angle - 2 pi) * radius
-  int elements_in_contact = 0;     // elements with a vdW pair
+  double radius = 0;                  // A, fitted circle through the element centres
+  double curvature = 0;               // 1/A, = 1/radius
+  double max_local_curvature = 0;     // 1/A, largest bend angle per spacing along the chain
+  double turning_angle = 0;           // rad, polar angle swept by the chain around the centre
+  double overlap_length = 0;          // A, (turning angle - 2 pi) * radius
+  int elements_in_contact = 0;        // elements with a vdW pair
   double contact_overlap_length = 0;  // A, half the contact elements times the spacing
-  double out_of_plane_rms = 0;     // A
-  double fit_rms = 0;              // A, rms distance of centres from the circle (in plane)
-  bool closed = false;             // turning angle > 2 pi and ends in vdW contact
+  double out_of_plane_rms = 0;        // A
+  double fit_rms = 0;                 // A, rms distance of centres from the circle (in plane)
+  bool closed = false;                // turning angle > 2 pi and ends in vdW contact
 };
 
 // x: n*3 element centres of the whole system; the tube occupies ids

@@ -22,11 +22,17 @@ std::string two_tube_scene(const VdwKnobs& k, int na, int nb, double distance, d
                            const std::string& preset) {
   const double a = angle_deg * M_PI / 180.0;
   return "[scene]\nname = \"vdw_probe\"\neffects = [\"vdw\"]\n"
-         "[[tube]]\nname = \"a\"\npreset = \"" + preset + "\"\nelements = " + std::to_string(na) + "\n"
-         "[[tube]]\nname = \"b\"\npreset = \"" + preset + "\"\nelements = " + std::to_string(nb) + "\n"
-         "center = [\"" + num(shift) + " A\", \"" + num(distance) + " A\", \"0 A\"]\n"
-         "direction = [" + num(std::cos(a)) + ", 0.0, " + num(std::sin(a)) + "]\n" + k.toml() +
-         "[[stage]]\nsteps = 1\n";
+         "[[tube]]\nname = \"a\"\npreset = \"" +
+         preset + "\"\nelements = " + std::to_string(na) +
+         "\n"
+         "[[tube]]\nname = \"b\"\npreset = \"" +
+         preset + "\"\nelements = " + std::to_string(nb) +
+         "\n"
+         "center = [\"" +
+         num(shift) + " A\", \"" + num(distance) +
+         " A\", \"0 A\"]\n"
+         "direction = [" +
+         num(std::cos(a)) + ", 0.0, " + num(std::sin(a)) + "]\n" + k.toml() + "[[stage]]\nsteps = 1\n";
 }
 
 std::vector<double> vdw_sliding_profile(const VdwKnobs& k, double L, const std::vector<double>& offsets, int n_short,

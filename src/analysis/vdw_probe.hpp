@@ -23,7 +23,8 @@ namespace cntdem {
 template <class ExecSpace>
 class VdwProbe {
  public:
-  VdwProbe(const Scene& sc, const HostSystem& h) : n_(h.n), s_(make_state(h)), stage_(s_, sc, h.types.at(0), vdw_neighbor_params(sc, h.types.at(0))) {}
+  VdwProbe(const Scene& sc, const HostSystem& h)
+      : n_(h.n), s_(make_state(h)), stage_(s_, sc, h.types.at(0), vdw_neighbor_params(sc, h.types.at(0))) {}
 
   int size() const { return n_; }
 

@@ -80,7 +80,7 @@ std::string describe_effects() {
     o << "\n" << e.name << " - " << e.description << "\n";
     o << "  runs:     "
       << (e.point == EffectSchema::Point::Forces ? "in the force evaluation of each step"
-                                                  : "inside the integration kernels (fused with the position update)")
+                                                 : "inside the integration kernels (fused with the position update)")
       << "\n";
     if (!e.energies.empty()) {
       o << "  energies:";

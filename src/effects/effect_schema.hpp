@@ -17,12 +17,12 @@ struct KeySchema {
   enum class Kind { Choice, Number, Quantity };
   std::string name;
   Kind kind = Kind::Number;
-  std::vector<std::string> choices;          // Choice: allowed values
-  Dimension dimension = Dimension::Length;   // Quantity
-  std::string unit;                          // Quantity: the unit of lo, hi and the default ("A", "1/ps")
-  double lo = 0, hi = 0;                     // Number, Quantity: allowed range, inclusive
-  std::string default_text;                  // as documented: "incremental", "10 A", "from [model] preset"
-  double default_value = 0;                  // Number, Quantity (internal units); Choice: default_text
+  std::vector<std::string> choices;         // Choice: allowed values
+  Dimension dimension = Dimension::Length;  // Quantity
+  std::string unit;                         // Quantity: the unit of lo, hi and the default ("A", "1/ps")
+  double lo = 0, hi = 0;                    // Number, Quantity: allowed range, inclusive
+  std::string default_text;                 // as documented: "incremental", "10 A", "from [model] preset"
+  double default_value = 0;                 // Number, Quantity (internal units); Choice: default_text
   std::string help;
 
   static KeySchema choice(std::string name, std::vector<std::string> choices, std::string def, std::string help) {
@@ -53,13 +53,13 @@ struct EffectSchema {
   enum class Point { Forces, Integration };
   std::string name;         // as listed in [scene] effects
   std::string description;  // one line
-  std::string section;      // the scene table its keys live in ("" = none); a stage may override keys in [stage.<section>]
+  std::string section;  // the scene table its keys live in ("" = none); a stage may override keys in [stage.<section>]
   std::vector<KeySchema> keys;
   Point point = Point::Forces;
-  int order = 0;            // force effects run in increasing order
+  int order = 0;                      // force effects run in increasing order
   std::vector<std::string> energies;  // energy terms, by name: "bond" -> thermo "E_bond[eV]", H5MD "bond_energy"
-  std::string state;        // what it carries between steps (checkpointed)
-  std::string needs;        // e.g. "a neighbour list"
+  std::string state;                  // what it carries between steps (checkpointed)
+  std::string needs;                  // e.g. "a neighbour list"
   // The scene reader fills Scene::effect_params[name] from the section by
   // these keys (defaults included). The first effects keep typed fields in
   // Scene, read by hand, and say false.

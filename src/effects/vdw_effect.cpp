@@ -7,7 +7,8 @@ namespace cntdem {
 EffectSchema vdw_effect_schema() {
   EffectSchema e;
   e.name = "vdw";
-  e.description = "coarse-grained van der Waals contact between tube segments (Eq. (1) or Eq. (2)), cell-list neighbours";
+  e.description =
+      "coarse-grained van der Waals contact between tube segments (Eq. (1) or Eq. (2)), cell-list neighbours";
   e.section = "vdw";
   e.keys = {
       KeySchema::choice("rule", names_of<VdwRule>(), "from [model] preset (recommended: multi, paper: nearest)",

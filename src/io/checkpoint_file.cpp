@@ -69,7 +69,7 @@ bool valid_name(const std::string& n) {
 
 // One open checkpoint file; every failure throws through `fail`.
 class File {
-public:
+ public:
   File(std::string path, std::function<void(const std::string&)> fail)
       : path_(std::move(path)), fail_(std::move(fail)) {}
 
@@ -98,7 +98,8 @@ public:
   }
   void attr(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const void* value) {
     Handle s = own(H5Screate(H5S_SCALAR), "create dataspace");
-    Handle a = own(H5Acreate2(obj, name, file_type, s, H5P_DEFAULT, H5P_DEFAULT), std::string("create attribute ") + name);
+    Handle a =
+        own(H5Acreate2(obj, name, file_type, s, H5P_DEFAULT, H5P_DEFAULT), std::string("create attribute ") + name);
     check(H5Awrite(a, mem_type, value), std::string("write attribute ") + name);
   }
   void attr_int(hid_t obj, const char* name, std::int64_t v) { attr(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v); }
@@ -121,7 +122,8 @@ public:
     Handle dcpl = own(H5Pcreate(H5P_DATASET_CREATE), "create dataset property list");
     check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "set chunks of " + name);
     check(H5Pset_fletcher32(dcpl), "set checksum filter of " + name);
-    Handle d = own(H5Dcreate2(parent, name.c_str(), file_type, s, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create dataset " + name);
+    Handle d =
+        own(H5Dcreate2(parent, name.c_str(), file_type, s, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create dataset " + name);
     if (shape[0] > 0) check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
   }
   void text(hid_t parent, const char* name, const std::string& t) {
@@ -169,13 +171,15 @@ public:
     return s;
   }
   Handle open_group(const char* name) const {
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) fail_(std::string("corrupt or incomplete: group ") + name + " is missing");
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+      fail_(std::string("corrupt or incomplete: group ") + name + " is missing");
     return own(H5Gopen2(file, name, H5P_DEFAULT), std::string("open group ") + name);
   }
   // Reads a dataset of the given class; returns its shape.
   std::vector<std::size_t> read_array(hid_t parent, const std::string& where, const std::string& name, H5T_class_t cls,
                                       hid_t mem_type, std::size_t elem_bytes, std::vector<unsigned char>& out) const {
-    if (H5Lexists(parent, name.c_str(), H5P_DEFAULT) <= 0) fail_("corrupt or incomplete: dataset " + where + " is missing");
+    if (H5Lexists(parent, name.c_str(), H5P_DEFAULT) <= 0)
+      fail_("corrupt or incomplete: dataset " + where + " is missing");
     Handle d = own(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "open dataset " + where);
     Handle t = own(H5Dget_type(d), "dataset type of " + where);
     if (H5Tget_class(t) != cls) fail_("corrupt: dataset " + where + " has the wrong type");
@@ -201,7 +205,7 @@ public:
     return std::string(bytes.begin(), bytes.end());
   }
 
-private:
+ private:
   std::string path_;
   std::function<void(const std::string&)> fail_;
 };
@@ -213,7 +217,7 @@ void fsync_path(const std::string& path) {
   ::close(fd);
 }
 
-} // namespace
+}  // namespace
 
 std::size_t CheckpointArray::size() const {
   std::size_t n = 1;
@@ -336,8 +340,8 @@ CheckpointData read_checkpoint(const std::string& path) {
     // (an int in memory: a value that does not fit would wrap into a valid one)
     const std::int64_t stage_index = f.read_int(run, "/run", "stage_index");
     if (stage_index < 0 || stage_index > std::numeric_limits<int>::max())
-      fail("/run@stage_index = " + std::to_string(stage_index) + " is not a stage index (0 <= s <= " +
-           std::to_string(std::numeric_limits<int>::max()) + ")");
+      fail("/run@stage_index = " + std::to_string(stage_index) +
+           " is not a stage index (0 <= s <= " + std::to_string(std::numeric_limits<int>::max()) + ")");
     d.stage_index = static_cast<int>(stage_index);
     d.stage_start = f.read_int(run, "/run", "stage_start");
     d.last_frame_step = f.read_int(run, "/run", "last_frame_step");
@@ -359,7 +363,8 @@ CheckpointData read_checkpoint(const std::string& path) {
       CheckpointArray a;
       a.name = name;
       const std::string where = "/views/" + name;
-      if (H5Lexists(views, name.c_str(), H5P_DEFAULT) <= 0) fail("corrupt or incomplete: dataset " + where + " is missing");
+      if (H5Lexists(views, name.c_str(), H5P_DEFAULT) <= 0)
+        fail("corrupt or incomplete: dataset " + where + " is missing");
       Handle ds = f.own(H5Dopen2(views, name.c_str(), H5P_DEFAULT), "open dataset " + where);
       Handle t = f.own(H5Dget_type(ds), "dataset type of " + where);
       a.is_integer = H5Tget_class(t) == H5T_INTEGER;
@@ -371,7 +376,8 @@ CheckpointData read_checkpoint(const std::string& path) {
         a.shape = f.read_array(views, where, name, H5T_FLOAT, H5T_NATIVE_DOUBLE, sizeof(double), bytes);
         a.real.resize(a.size());
       }
-      if (!bytes.empty()) std::memcpy(a.is_integer ? static_cast<void*>(a.integer.data()) : a.real.data(), bytes.data(), bytes.size());
+      if (!bytes.empty())
+        std::memcpy(a.is_integer ? static_cast<void*>(a.integer.data()) : a.real.data(), bytes.data(), bytes.size());
       d.arrays.push_back(std::move(a));
     }
   }
@@ -381,4 +387,4 @@ CheckpointData read_checkpoint(const std::string& path) {
   return d;
 }
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

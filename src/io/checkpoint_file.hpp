@@ -29,19 +29,19 @@ namespace cntdem::io {
 
 // A checkpoint that cannot be used: names the file and what is wrong.
 class CheckpointError : public std::runtime_error {
-public:
+ public:
   CheckpointError(const std::string& file, const std::string& what)
       : std::runtime_error("checkpoint " + file + ": " + what) {}
 };
 
 // One state array, flattened row-major.
 struct CheckpointArray {
-  std::string name;                 // e.g. "element.x", "bond.incremental.shear_force"
-  std::vector<std::size_t> shape;   // [n] or [n, k]
+  std::string name;                // e.g. "element.x", "bond.incremental.shear_force"
+  std::vector<std::size_t> shape;  // [n] or [n, k]
   bool is_integer = false;
-  std::vector<double> real;         // when !is_integer
-  std::vector<std::int64_t> integer; // when is_integer
-  std::size_t size() const;         // product of shape
+  std::vector<double> real;           // when !is_integer
+  std::vector<std::int64_t> integer;  // when is_integer
+  std::size_t size() const;           // product of shape
 };
 
 struct CheckpointData {
@@ -49,14 +49,14 @@ struct CheckpointData {
   int version = kFormatVersion;
   std::string program_version, git_hash, created;
   std::string scene_text;
-  long step = 0;                 // the state is at the start of this step (forces not yet computed)
-  double dt = 0, time = 0;       // ps
-  int stage_index = 0;           // protocol stage the step belongs to
-  long stage_start = 0;          // first step of that stage
+  long step = 0;            // the state is at the start of this step (forces not yet computed)
+  double dt = 0, time = 0;  // ps
+  int stage_index = 0;      // protocol stage the step belongs to
+  long stage_start = 0;     // first step of that stage
   // the integrator's state between steps, by name (e.g. last_move_dt, FIRE's dt)
   std::vector<std::pair<std::string, double>> integrator;
-  long last_frame_step = -1;     // last trajectory frame written before the checkpoint
-  std::string history = "[]";    // JSON array: the stage records of the run so far
+  long last_frame_step = -1;   // last trajectory frame written before the checkpoint
+  std::string history = "[]";  // JSON array: the stage records of the run so far
   std::vector<CheckpointArray> arrays;
 
   const CheckpointArray* find(const std::string& name) const;
@@ -76,4 +76,4 @@ void write_checkpoint(const std::string& path, const CheckpointData& data);
 // format version, a corrupt part.
 CheckpointData read_checkpoint(const std::string& path);
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

@@ -17,14 +17,13 @@ namespace {
 struct ElementSpec {
   const char* name;
   hsize_t dim;
-  const char* unit; // nullptr: dimensionless, no 'unit' attribute
+  const char* unit;  // nullptr: dimensionless, no 'unit' attribute
 };
 
 // Time-dependent particle elements, in the order write_frame passes them.
 constexpr ElementSpec kElements[] = {
-    {"position", 3, "Angstrom"},          {"velocity", 3, "Angstrom ps-1"},
-    {"orientation", 4, nullptr},          {"angular_velocity", 3, "rad ps-1"},
-    {"force", 3, "eV Angstrom-1"},        {"axis", 3, nullptr},
+    {"position", 3, "Angstrom"},         {"velocity", 3, "Angstrom ps-1"}, {"orientation", 4, nullptr},
+    {"angular_velocity", 3, "rad ps-1"}, {"force", 3, "eV Angstrom-1"},    {"axis", 3, nullptr},
 };
 constexpr std::size_t kOrientation = 2;
 constexpr std::size_t kAxis = 5;
@@ -39,8 +38,8 @@ void validate(const StaticData& d) {
   if (d.n == 0) throw std::invalid_argument("H5mdWriter: StaticData.n must be > 0");
   auto expect = [&](std::size_t size, const char* field) {
     if (size != d.n)
-      throw std::invalid_argument(std::string("H5mdWriter: StaticData.") + field + " has " +
-                                  std::to_string(size) + " entries, n = " + std::to_string(d.n));
+      throw std::invalid_argument(std::string("H5mdWriter: StaticData.") + field + " has " + std::to_string(size) +
+                                  " entries, n = " + std::to_string(d.n));
   };
   expect(d.id.size(), "id");
   expect(d.tube.size(), "tube");
@@ -48,7 +47,7 @@ void validate(const StaticData& d) {
   expect(d.tube_radius.size(), "tube_radius");
 }
 
-} // namespace
+}  // namespace
 
 struct H5mdWriter::Impl {
   struct Series {
@@ -59,10 +58,10 @@ struct H5mdWriter::Impl {
   std::string path;
   hsize_t n = 0;
   hsize_t frames = 0;
-  Handle file;                       // declared first: closed last
-  Handle step, time;                 // shared by all particle elements via hard links
-  std::vector<Handle> element_values; // one per kElements entry
-  Handle observables_group;          // created on first write_observables
+  Handle file;                         // declared first: closed last
+  Handle step, time;                   // shared by all particle elements via hard links
+  std::vector<Handle> element_values;  // one per kElements entry
+  Handle observables_group;            // created on first write_observables
   std::map<std::string, Series> observables;
   std::vector<double> axis;
 
@@ -74,14 +73,12 @@ struct H5mdWriter::Impl {
   Handle own(hid_t id, const std::string& what) const { return Handle(check(id, what)); }
 
   Handle group(const std::string& name) {
-    return own(H5Gcreate2(file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-               "create group " + name);
+    return own(H5Gcreate2(file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + name);
   }
 
   Handle space(const std::vector<hsize_t>& dims, const std::vector<hsize_t>& max = {}) {
     if (dims.empty()) return own(H5Screate(H5S_SCALAR), "create scalar dataspace");
-    return own(H5Screate_simple(static_cast<int>(dims.size()), dims.data(),
-                                max.empty() ? nullptr : max.data()),
+    return own(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.empty() ? nullptr : max.data()),
                "create dataspace");
   }
 
@@ -93,11 +90,11 @@ struct H5mdWriter::Impl {
     return t;
   }
 
-  void attribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type,
-                 const std::vector<hsize_t>& dims, const void* data) {
+  void attribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+                 const void* data) {
     Handle s = space(dims);
-    Handle a = own(H5Acreate2(obj, name, file_type, s, H5P_DEFAULT, H5P_DEFAULT),
-                   std::string("create attribute ") + name);
+    Handle a =
+        own(H5Acreate2(obj, name, file_type, s, H5P_DEFAULT, H5P_DEFAULT), std::string("create attribute ") + name);
     check(H5Awrite(a, mem_type, data), std::string("write attribute ") + name);
   }
 
@@ -117,16 +114,14 @@ struct H5mdWriter::Impl {
   }
 
   void int_attribute(hid_t obj, const char* name, const std::vector<int>& values, bool scalar) {
-    const std::vector<hsize_t> dims =
-        scalar ? std::vector<hsize_t>{} : std::vector<hsize_t>{values.size()};
+    const std::vector<hsize_t> dims = scalar ? std::vector<hsize_t>{} : std::vector<hsize_t>{values.size()};
     attribute(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, dims, values.data());
   }
 
-  Handle dataset(const std::string& name, hid_t file_type, hid_t mem_type,
-                 const std::vector<hsize_t>& dims, const void* data, const char* unit = nullptr) {
+  Handle dataset(const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<hsize_t>& dims,
+                 const void* data, const char* unit = nullptr) {
     Handle s = space(dims);
-    Handle d = own(H5Dcreate2(file, name.c_str(), file_type, s, H5P_DEFAULT, H5P_DEFAULT,
-                              H5P_DEFAULT),
+    Handle d = own(H5Dcreate2(file, name.c_str(), file_type, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                    "create dataset " + name);
     if (H5Sget_simple_extent_npoints(s) > 0)
       check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
@@ -135,8 +130,8 @@ struct H5mdWriter::Impl {
   }
 
   // Dataset [0, inner...] growing along its first axis.
-  Handle extendable(const std::string& name, hid_t file_type, const std::vector<hsize_t>& inner,
-                    hsize_t chunk_rows, const char* unit = nullptr) {
+  Handle extendable(const std::string& name, hid_t file_type, const std::vector<hsize_t>& inner, hsize_t chunk_rows,
+                    const char* unit = nullptr) {
     std::vector<hsize_t> dims{0}, max{H5S_UNLIMITED}, chunk{chunk_rows};
     for (hsize_t d : inner) {
       dims.push_back(d);
@@ -145,17 +140,15 @@ struct H5mdWriter::Impl {
     }
     Handle s = space(dims, max);
     Handle dcpl = own(H5Pcreate(H5P_DATASET_CREATE), "create dataset property list");
-    check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()),
-          "set chunk size of " + name);
-    Handle d = own(H5Dcreate2(file, name.c_str(), file_type, s, H5P_DEFAULT, dcpl, H5P_DEFAULT),
-                   "create dataset " + name);
+    check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "set chunk size of " + name);
+    Handle d =
+        own(H5Dcreate2(file, name.c_str(), file_type, s, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create dataset " + name);
     if (unit) string_attribute(d, "unit", unit);
     return d;
   }
 
   // Writes row `index` (shape `inner`) of an extendable dataset, growing it.
-  void append(hid_t dset, hid_t mem_type, hsize_t index, const std::vector<hsize_t>& inner,
-              const void* data) {
+  void append(hid_t dset, hid_t mem_type, hsize_t index, const std::vector<hsize_t>& inner, const void* data) {
     std::vector<hsize_t> dims{index + 1}, start{index}, count{1};
     for (hsize_t d : inner) {
       dims.push_back(d);
@@ -164,8 +157,7 @@ struct H5mdWriter::Impl {
     }
     check(H5Dset_extent(dset, dims.data()), "extend dataset");
     Handle fspace = own(H5Dget_space(dset), "get dataspace");
-    check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
-          "select frame");
+    check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), "select frame");
     Handle mspace = space(count);
     check(H5Dwrite(dset, mem_type, mspace, fspace, H5P_DEFAULT, data), "write frame");
   }
@@ -206,8 +198,7 @@ struct H5mdWriter::Impl {
     dataset(p + "/id", H5T_STD_I64LE, H5T_NATIVE_LONG, {n}, d.id.data());
     dataset(p + "/species", H5T_STD_I32LE, H5T_NATIVE_INT, {n}, d.tube.data());
     dataset(p + "/radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, d.radius.data(), "Angstrom");
-    dataset(p + "/tube_radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, d.tube_radius.data(),
-            "Angstrom");
+    dataset(p + "/tube_radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, d.tube_radius.data(), "Angstrom");
 
     // All elements are sampled together, so one step/time pair serves all:
     // H5MD allows step and time to be hard links to another element's.
@@ -218,23 +209,19 @@ struct H5mdWriter::Impl {
         step = extendable(g + "/step", H5T_STD_I64LE, {}, kSeriesChunk);
         time = extendable(g + "/time", H5T_IEEE_F64LE, {}, kSeriesChunk, "ps");
       } else {
-        check(H5Lcreate_hard(step, ".", grp, "step", H5P_DEFAULT, H5P_DEFAULT),
-              "link " + g + "/step");
-        check(H5Lcreate_hard(time, ".", grp, "time", H5P_DEFAULT, H5P_DEFAULT),
-              "link " + g + "/time");
+        check(H5Lcreate_hard(step, ".", grp, "step", H5P_DEFAULT, H5P_DEFAULT), "link " + g + "/step");
+        check(H5Lcreate_hard(time, ".", grp, "time", H5P_DEFAULT, H5P_DEFAULT), "link " + g + "/time");
       }
       element_values.push_back(extendable(g + "/value", H5T_IEEE_F64LE, {n, e.dim}, 1, e.unit));
     }
     string_attribute(element_values[kOrientation], "convention",
                      "quaternion (w,x,y,z), scalar first, body-to-lab rotation");
-    string_attribute(element_values[kAxis], "convention",
-                     "body x axis rotated to the lab frame (unit vector)");
+    string_attribute(element_values[kAxis], "convention", "body x axis rotated to the lab frame (unit vector)");
   }
 
   void write_connectivity(const StaticData& d) {
     group("/connectivity");
-    Handle bonds = dataset("/connectivity/bonds", H5T_STD_I64LE, H5T_NATIVE_LONG,
-                           {d.bonds.size(), 2}, d.bonds.data());
+    Handle bonds = dataset("/connectivity/bonds", H5T_STD_I64LE, H5T_NATIVE_LONG, {d.bonds.size(), 2}, d.bonds.data());
     // H5MD 1.1 asks for an object reference to the particles group here
     // (h5py: f[f['/connectivity/bonds'].attrs['particles_group']]).
     hobj_ref_t ref;
@@ -259,14 +246,12 @@ struct H5mdWriter::Impl {
     Series s;
     s.step = extendable(g + "/step", H5T_STD_I64LE, {}, kSeriesChunk);
     s.time = extendable(g + "/time", H5T_IEEE_F64LE, {}, kSeriesChunk, "ps");
-    s.value = extendable(g + "/value", H5T_IEEE_F64LE, {}, kSeriesChunk,
-                         unit.empty() ? nullptr : unit.c_str());
+    s.value = extendable(g + "/value", H5T_IEEE_F64LE, {}, kSeriesChunk, unit.empty() ? nullptr : unit.c_str());
     return observables.emplace(name, std::move(s)).first->second;
   }
 };
 
-H5mdWriter::H5mdWriter(const std::string& path, const StaticData& data)
-    : impl_(std::make_unique<Impl>()) {
+H5mdWriter::H5mdWriter(const std::string& path, const StaticData& data) : impl_(std::make_unique<Impl>()) {
   validate(data);
   // We report every failure ourselves, as an exception.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -283,8 +268,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const StaticData& data)
 #endif
   // A new file, never one reached through a link planted under its name.
   remove_for_exclusive_create(path);
-  m.file = m.own(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl),
-                 "cannot create file");
+  m.file = m.own(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl), "cannot create file");
 
   m.write_h5md(data);
   m.write_particles(data);
@@ -304,12 +288,9 @@ H5mdWriter::~H5mdWriter() {
 void H5mdWriter::write_frame(const Frame& f) {
   Impl& m = *impl_;
   if (!m.file.valid()) throw std::logic_error(m.path + ": write_frame after close");
-  const double* data[] = {f.position, f.velocity, f.orientation, f.angular_velocity, f.force,
-                          m.axis.data()};
+  const double* data[] = {f.position, f.velocity, f.orientation, f.angular_velocity, f.force, m.axis.data()};
   for (std::size_t i = 0; i < kAxis; ++i)
-    if (!data[i])
-      throw std::invalid_argument(std::string("H5mdWriter: Frame.") + kElements[i].name +
-                                  " is null");
+    if (!data[i]) throw std::invalid_argument(std::string("H5mdWriter: Frame.") + kElements[i].name + " is null");
 
   // Body x axis in the lab frame: first column of the rotation matrix of q,
   // divided by |q|^2 so that it is a unit vector even for unnormalised q.
@@ -330,14 +311,12 @@ void H5mdWriter::write_frame(const Frame& f) {
   m.flush();
 }
 
-void H5mdWriter::write_observables(long step, double time,
-                                   const std::vector<std::pair<std::string, double>>& values,
+void H5mdWriter::write_observables(long step, double time, const std::vector<std::pair<std::string, double>>& values,
                                    const std::vector<std::string>& units) {
   Impl& m = *impl_;
   if (!m.file.valid()) throw std::logic_error(m.path + ": write_observables after close");
   if (!units.empty() && units.size() != values.size())
-    throw std::invalid_argument("H5mdWriter: write_observables got " +
-                                std::to_string(values.size()) + " values but " +
+    throw std::invalid_argument("H5mdWriter: write_observables got " + std::to_string(values.size()) + " values but " +
                                 std::to_string(units.size()) + " units");
   // Checked up front so that a bad name leaves no series half written.
   for (const auto& [name, value] : values)
@@ -369,4 +348,4 @@ void H5mdWriter::close() {
   m.check(H5Fclose(m.file.release()), "close file");
 }
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

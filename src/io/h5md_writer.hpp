@@ -30,10 +30,10 @@
 namespace cntdem::io {
 
 class H5mdWriter {
-public:
+ public:
   // Creates (truncates) the file at `path` and writes all static data.
   H5mdWriter(const std::string& path, const StaticData& data);
-  ~H5mdWriter(); // closes; errors are reported on stderr, never thrown
+  ~H5mdWriter();  // closes; errors are reported on stderr, never thrown
   H5mdWriter(const H5mdWriter&) = delete;
   H5mdWriter& operator=(const H5mdWriter&) = delete;
 
@@ -43,8 +43,7 @@ public:
   // Appends one sample to each series /observables/<name>; a series is
   // created on first use with units[i] as its 'unit' attribute ("" = none).
   // `units` is either empty or as long as `values`.
-  void write_observables(long step, double time,
-                         const std::vector<std::pair<std::string, double>>& values,
+  void write_observables(long step, double time, const std::vector<std::pair<std::string, double>>& values,
                          const std::vector<std::string>& units);
 
   std::size_t frames() const;
@@ -53,9 +52,9 @@ public:
   // Flushes and closes the file; later writes throw std::logic_error.
   void close();
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

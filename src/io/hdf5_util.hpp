@@ -13,7 +13,7 @@ namespace cntdem::io {
 
 // Owns one HDF5 identifier of any kind; H5Idec_ref closes any kind of id.
 class Handle {
-public:
+ public:
   Handle() = default;
   explicit Handle(hid_t id) : id_(id) {}
   Handle(Handle&& other) noexcept : id_(other.release()) {}
@@ -36,7 +36,7 @@ public:
     id_ = H5I_INVALID_HID;
   }
 
-private:
+ private:
   hid_t id_ = H5I_INVALID_HID;
 };
 
@@ -68,4 +68,4 @@ inline std::string hdf5_reason() {
 // off; it must be asked for before HDF5 starts, hence at load time.
 inline const bool kHdf5NoExitCleanup = H5dont_atexit() >= 0;
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

@@ -9,8 +9,13 @@
 namespace cntdem::io {
 
 LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
-    : path_(path), id_(data.id), tube_(data.tube), radius_(data.radius), lo_(data.box_lo),
-      hi_(data.box_hi), periodic_(data.periodic) {
+    : path_(path),
+      id_(data.id),
+      tube_(data.tube),
+      radius_(data.radius),
+      lo_(data.box_lo),
+      hi_(data.box_hi),
+      periodic_(data.periodic) {
   if (id_.size() != data.n || tube_.size() != data.n || radius_.size() != data.n)
     throw std::invalid_argument("LammpsDump: StaticData arrays do not have n entries");
   file_.reset(std::fopen(path.c_str(), "w"));
@@ -18,8 +23,14 @@ LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
 }
 
 LammpsDump::LammpsDump(std::FILE* file, const std::string& path, const StaticData& data)
-    : path_(path), id_(data.id), tube_(data.tube), radius_(data.radius), lo_(data.box_lo),
-      hi_(data.box_hi), periodic_(data.periodic), file_(file) {
+    : path_(path),
+      id_(data.id),
+      tube_(data.tube),
+      radius_(data.radius),
+      lo_(data.box_lo),
+      hi_(data.box_hi),
+      periodic_(data.periodic),
+      file_(file) {
   if (!file_) throw std::invalid_argument("LammpsDump: no stream for " + path);
   if (id_.size() != data.n || tube_.size() != data.n || radius_.size() != data.n)
     throw std::invalid_argument("LammpsDump: StaticData arrays do not have n entries");
@@ -53,21 +64,19 @@ void LammpsDump::write_frame(const Frame& f) {
   std::array<double, 3> lo, hi;
   frame_box(f.position, lo, hi);
   // pp: periodic; ss: shrink-wrapped, the bounding box of this frame (LAMMPS boundary flags)
-  std::fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS %s %s %s\n", f.step,
-               id_.size(), periodic_[0] ? "pp" : "ss", periodic_[1] ? "pp" : "ss", periodic_[2] ? "pp" : "ss");
+  std::fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS %s %s %s\n", f.step, id_.size(),
+               periodic_[0] ? "pp" : "ss", periodic_[1] ? "pp" : "ss", periodic_[2] ? "pp" : "ss");
   for (int k = 0; k < 3; ++k) std::fprintf(out, "%.17g %.17g\n", lo[k], hi[k]);
   std::fputs("ITEM: ATOMS id type mol x y z vx vy vz quatw quati quatj quatk radius\n", out);
   for (std::size_t i = 0; i < id_.size(); ++i) {
     const double* x = f.position + 3 * i;
     const double* v = f.velocity + 3 * i;
     const double* q = f.orientation + 4 * i;
-    std::fprintf(out,
-                 "%ld %d %d %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g\n",
-                 id_[i] + 1, tube_[i] + 1, tube_[i] + 1, x[0], x[1], x[2], v[0], v[1], v[2], q[0], q[1],
-                 q[2], q[3], radius_[i]);
+    std::fprintf(out, "%ld %d %d %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g %.10g\n", id_[i] + 1,
+                 tube_[i] + 1, tube_[i] + 1, x[0], x[1], x[2], v[0], v[1], v[2], q[0], q[1], q[2], q[3], radius_[i]);
   }
   if (std::fflush(out) != 0 || std::ferror(out))
     throw std::runtime_error(path_ + ": cannot write frame: " + std::strerror(errno));
 }
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

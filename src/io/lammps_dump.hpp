@@ -25,7 +25,7 @@
 namespace cntdem::io {
 
 class LammpsDump {
-public:
+ public:
   // Creates (truncates) the file; throws std::runtime_error if it cannot.
   LammpsDump(const std::string& path, const StaticData& data);
   // The same on a stream already opened for writing (taken over and closed
@@ -41,7 +41,7 @@ public:
   // finite position is left). O(n).
   void frame_box(const double* position, std::array<double, 3>& lo, std::array<double, 3>& hi) const;
 
-private:
+ private:
   struct Closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
@@ -55,4 +55,4 @@ private:
   std::unique_ptr<std::FILE, Closer> file_;
 };
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

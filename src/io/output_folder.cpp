@@ -48,9 +48,9 @@ int create_exclusive(int dir_fd, const std::string& name, const std::string& sho
   const int fd = ::openat(dir_fd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) {
     const int e = errno;
-    throw OutputError(shown + ": cannot create the file: " + os_error(e) +
-                      (e == EEXIST ? " (something was created under this name meanwhile; is another program writing here?)"
-                                   : ""));
+    throw OutputError(
+        shown + ": cannot create the file: " + os_error(e) +
+        (e == EEXIST ? " (something was created under this name meanwhile; is another program writing here?)" : ""));
   }
   return fd;
 }
@@ -77,7 +77,7 @@ std::string describe_irregular(const struct stat& st, const std::string& path) {
   return "not a regular file";
 }
 
-} // namespace
+}  // namespace
 
 std::string irregular_entry(const std::string& dir, const std::string& name) {
   const std::string path = dir + "/" + name;
@@ -173,7 +173,8 @@ void OutputFolder::write_atomically(const std::string& name, const std::string& 
   if (::close(fd) != 0 && wrote) err = errno;
   if (!wrote || err != 0) {
     ::unlinkat(dir_fd_, tmp.c_str(), 0);
-    throw OutputError(file(name) + ": cannot write: " + os_error(err) + " (the previous " + name + ", if any, is kept)");
+    throw OutputError(file(name) + ": cannot write: " + os_error(err) + " (the previous " + name +
+                      ", if any, is kept)");
   }
   if (::renameat(dir_fd_, tmp.c_str(), dir_fd_, name.c_str()) != 0) {
     err = errno;
@@ -193,4 +194,4 @@ std::FILE* OutputFolder::create_stream(const std::string& name) const {
   return f;
 }
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

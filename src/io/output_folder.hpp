@@ -26,12 +26,12 @@ namespace cntdem::io {
 // A folder that cannot be used, or a write into it that failed; says which
 // file and why.
 class OutputError : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 
 class OutputFolder {
-public:
+ public:
   // Creates `dir` (and its parents), takes its lock and checks that none of
   // `output_names` exists there as anything but a regular file. Throws
   // OutputError naming the folder and the reason.
@@ -50,7 +50,7 @@ public:
   // Gives the reserved space back (before the last record of a run).
   void release_reserve();
 
-private:
+ private:
   std::string dir_;
   int dir_fd_ = -1;
   int lock_fd_ = -1;
@@ -66,4 +66,4 @@ void remove_for_exclusive_create(const std::string& path);
 // to /etc/passwd", "a FIFO", ...; "" when it is a regular file or absent.
 std::string irregular_entry(const std::string& dir, const std::string& name);
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

@@ -9,12 +9,11 @@ namespace cntdem::io {
 namespace {
 
 constexpr int kStepWidth = 12;
-constexpr int kValueWidth = 16; // fits %.8e with a sign and a 3-digit exponent
+constexpr int kValueWidth = 16;  // fits %.8e with a sign and a 3-digit exponent
 
-} // namespace
+}  // namespace
 
-ThermoLog::ThermoLog(const std::string& path, const std::vector<std::string>& columns)
-    : path_(path) {
+ThermoLog::ThermoLog(const std::string& path, const std::vector<std::string>& columns) : path_(path) {
   file_.reset(std::fopen(path.c_str(), "w"));
   if (!file_) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
   write_header(columns);
@@ -47,8 +46,7 @@ void ThermoLog::write(long step, const std::vector<double>& values) {
                                 std::to_string(widths_.size()) + " columns");
   std::FILE* out = file_.get();
   std::fprintf(out, "%*ld", kStepWidth, step);
-  for (std::size_t i = 0; i < values.size(); ++i)
-    std::fprintf(out, " %*.8e", widths_[i], values[i]);
+  for (std::size_t i = 0; i < values.size(); ++i) std::fprintf(out, " %*.8e", widths_[i], values[i]);
   std::fputc('\n', out);
   flush();
 }
@@ -58,4 +56,4 @@ void ThermoLog::flush() {
     throw std::runtime_error(path_ + ": cannot write: " + std::strerror(errno));
 }
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

@@ -13,7 +13,7 @@
 namespace cntdem::io {
 
 class ThermoLog {
-public:
+ public:
   // Creates (truncates) the file and writes the header; `columns_with_units`
   // names the value columns after 'step', e.g. "E_bond[eV]". Names must not
   // contain white space, so that the header splits like the data lines.
@@ -25,7 +25,7 @@ public:
   // Writes one line; values.size() must equal the number of columns.
   void write(long step, const std::vector<double>& values);
 
-private:
+ private:
   struct Closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
@@ -38,4 +38,4 @@ private:
   std::unique_ptr<std::FILE, Closer> file_;
 };
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

@@ -47,11 +47,10 @@ std::string io_error(const std::string& path, const char* what) {
   return path + ": " + what + ": " + std::strerror(errno);
 }
 
-} // namespace
+}  // namespace
 
 XdmfWriter::XdmfWriter(const std::string& xdmf_path, const std::string& h5_filename, std::size_t n)
-    : path_(xdmf_path), source_(xml_escape(h5_filename) + ":/particles/tubes/"),
-      n_(std::to_string(n)) {
+    : path_(xdmf_path), source_(xml_escape(h5_filename) + ":/particles/tubes/"), n_(std::to_string(n)) {
   rewrite();
 }
 
@@ -71,8 +70,7 @@ void XdmfWriter::add_frame(long step, double time) {
     g += source_ + element + "/value</DataItem>\n          </DataItem>\n";
   };
   auto vector = [&](const char* element) {
-    g += std::string("        <Attribute Name=\"") + element +
-         "\" AttributeType=\"Vector\" Center=\"Node\">\n";
+    g += std::string("        <Attribute Name=\"") + element + "\" AttributeType=\"Vector\" Center=\"Node\">\n";
     slab(element);
     g += "        </Attribute>\n";
   };
@@ -146,4 +144,4 @@ void XdmfWriter::rewrite() const {
   }
 }
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

@@ -14,7 +14,7 @@
 namespace cntdem::io {
 
 class XdmfWriter {
-public:
+ public:
   // h5_filename is written as given and resolved by readers relative to the
   // directory of xdmf_path, so pass the bare file name of the .h5 beside it.
   // Writes an empty collection at once, so an unwritable path throws here.
@@ -34,16 +34,16 @@ public:
   std::size_t frames_on_disk() const { return frames_on_disk_; }
   std::size_t rewrites() const { return rewrites_; }
 
-private:
+ private:
   void rewrite() const;
 
   std::string path_;
-  std::string source_; // "<h5 file>:/particles/tubes/"
+  std::string source_;  // "<h5 file>:/particles/tubes/"
   std::string n_;
   std::size_t frames_ = 0;
   std::size_t frames_on_disk_ = 0;
   std::size_t rewrites_ = 0;
-  std::string grids_; // the frames' Grid elements, built once each
+  std::string grids_;  // the frames' Grid elements, built once each
 };
 
-} // namespace cntdem::io
+}  // namespace cntdem::io

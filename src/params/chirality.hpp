@@ -10,8 +10,8 @@ namespace cntdem {
 
 struct Wall {
   int n = 0, m = 0;
-  double radius = 0;       // A
-  double period = 0;       // translational period, A
+  double radius = 0;  // A
+  double period = 0;  // translational period, A
   int atoms_per_cell = 0;
 };
 

@@ -9,7 +9,7 @@ inline constexpr double pi = 3.14159265358979323846;
 
 // ---- unit conversions (exact CODATA 2018 / SI definitions) ----
 inline constexpr double elementary_charge_C = 1.602176634e-19;  // J per eV
-inline constexpr double GPa_per_eV_A3 = 160.2176634;  // 1 eV/A^3 = 1.602176634e-19 J / 1e-30 m^3
+inline constexpr double GPa_per_eV_A3 = 160.2176634;            // 1 eV/A^3 = 1.602176634e-19 J / 1e-30 m^3
 inline constexpr double eV_A3_per_GPa = 1.0 / GPa_per_eV_A3;
 // 1 N/m = 1 J/m^2 = (1/1.602176634e-19) eV / 1e20 A^2
 inline constexpr double eV_A2_per_N_m = 1.0 / (elementary_charge_C * 1.0e20);
@@ -30,7 +30,7 @@ inline constexpr double carbon_mass_amu = 12.0;
 inline constexpr double carbon_mass_natural_amu = 12.011;
 inline constexpr double a_cc = 1.42;  // A, C-C bond length in graphene (paper)
 // LJ carbon-carbon parameters used by the paper (footnote 1).
-inline constexpr double lj_sigma = 3.851;   // A
+inline constexpr double lj_sigma = 3.851;     // A
 inline constexpr double lj_epsilon = 4.0e-3;  // eV
 // Graphite inter-wall spacing, used by the paper to turn a surface modulus into a bulk one.
 inline constexpr double interwall_spacing = 3.4;  // A

@@ -53,7 +53,8 @@ std::vector<Fig3Row> fig3_data() {
       depth = std::min(depth, row.V_eq2);
       rows.push_back(row);
     }
-    for (size_t i = first; i < rows.size(); ++i) rows[i].err_over_depth = (rows[i].V_eq1 - rows[i].V_eq2) / std::abs(depth);
+    for (size_t i = first; i < rows.size(); ++i)
+      rows[i].err_over_depth = (rows[i].V_eq1 - rows[i].V_eq2) / std::abs(depth);
   }
   return rows;
 }
@@ -64,8 +65,8 @@ void write_fig3_csv(const std::string& path) {
   f << "r,D,L,V_eq1,V_eq2,rel_err,V_eq2_segment,rel_err_segment,err_over_depth\n";
   char buf[512];
   for (const Fig3Row& w : fig3_data()) {
-    std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.6f,%.10g,%.10g,%.6g,%.10g,%.6g,%.6g\n", w.r, w.D, w.L, w.V_eq1,
-                  w.V_eq2, w.rel_err, w.V_eq2_segment, w.rel_err_segment, w.err_over_depth);
+    std::snprintf(buf, sizeof buf, "%.6f,%.6f,%.6f,%.10g,%.10g,%.6g,%.10g,%.6g,%.6g\n", w.r, w.D, w.L, w.V_eq1, w.V_eq2,
+                  w.rel_err, w.V_eq2_segment, w.rel_err_segment, w.err_over_depth);
     f << buf;
   }
   if (!f) throw std::runtime_error("write_fig3_csv: write failed for " + path);

@@ -21,7 +21,10 @@ struct Reference {
 class Table {
  public:
   explicit Table(bool with_ref) : with_ref_(with_ref) {}
-  void title(const std::string& t) { out_ << "\n" << t << "\n"; header(); }
+  void title(const std::string& t) {
+    out_ << "\n" << t << "\n";
+    header();
+  }
   void row(const char* label, const char* symbol, double v, const char* unit,
            std::optional<Reference> ref = std::nullopt, const std::string& note = "") {
     std::ostringstream line;
@@ -91,7 +94,8 @@ std::string params_report(const TubeParams& p) {
 
   t.title("Table 1 - distinct element");
   t.row("mass", "m", p.mass, "amu", ref(2880, "paper"),
-        paper ? fmt("240 atoms x 12 amu; natural C (12.011) would give %.1f", 240 * constants::carbon_mass_natural_amu) : "");
+        paper ? fmt("240 atoms x 12 amu; natural C (12.011) would give %.1f", 240 * constants::carbon_mass_natural_amu)
+              : "");
   t.row("radius (half the vdW cutoff)", "R", p.radius, "A", ref(25.4, "paper"),
         fmt("= %.4f r (cutoff 2R at D = %.4f)", p.radius / r, p.cutoff / r - 2.0));
   t.row("moment of inertia (2/5) m R^2", "I", p.inertia, "amu A^2");
@@ -116,7 +120,8 @@ std::string params_report(const TubeParams& p) {
                     "2.29 TPa / 5.06 A (= %.4f): rounding or other inputs in the paper",
                     p.youngs * GPa_per_eV_A3 / 1e3, 2290.0 / GPa_per_eV_A3 / 5.06)
               : "");
-  t.row("shear stiffness G/T", "k_s", p.ks, "eV/A^4", ref(0.57, "paper"), paper ? "printed value is 2-digit rounding" : "");
+  t.row("shear stiffness G/T", "k_s", p.ks, "eV/A^4", ref(0.57, "paper"),
+        paper ? "printed value is 2-digit rounding" : "");
   t.row("bond area pi r^2", "A_b", p.area, "A^2");
   t.row("bending inertia pi r^4/4", "I_b", p.bend_inertia, "A^4");
   t.row("polar inertia pi r^4/2", "J", p.polar_inertia, "A^4");
@@ -131,7 +136,8 @@ std::string params_report(const TubeParams& p) {
   t.row("energy scale", "eps'", p.eps_prime * 1e3, "meV", ref(10.77, "paper"));
   t.row("repulsion constant 21s^6 a/(32r^6)", "A", p.A, "", ref(9.15e-4, "paper"));
   t.row("attraction constant (Appendix)", "B", p.B, "", ref(1.31, "paper"), "plane integral by quadrature (= 5 pi/12)");
-  t.row("repulsion integral (Appendix)", "a", p.a_const, "", ref(0.47, "paper"), "plane integral by quadrature; paper prints ~0.47");
+  t.row("repulsion integral (Appendix)", "a", p.a_const, "", ref(0.47, "paper"),
+        "plane integral by quadrature; paper prints ~0.47");
   t.row("tube radius in D", "r", r, "A");
   t.row("LJ length", "sigma", p.sigma, "A");
   t.row("LJ well depth", "eps", p.epsilon * 1e3, "meV");
@@ -165,8 +171,9 @@ std::string params_report(const TubeParams& p) {
   const double gap = p.L0 - 2 * r;
   t.row("Eq. (2), x in [-T/2, T/2] as printed", "V2s(D0)", e_seg.value, "eV", std::nullopt,
         fmt("Eq.(1)/Eq.(2) - 1 = %+.1f%% ", 100 * (p.V0 / e_seg.value - 1)) +
-            (gap > 0.5 * p.spacing ? fmt("(gap %.2f A > T/2 = %.2f A: t/T not small, attraction cut off)", gap, 0.5 * p.spacing)
-                                   : fmt("(gap %.2f A, T/2 = %.2f A: finite-x O(t/T) terms)", gap, 0.5 * p.spacing)));
+            (gap > 0.5 * p.spacing
+                 ? fmt("(gap %.2f A > T/2 = %.2f A: t/T not small, attraction cut off)", gap, 0.5 * p.spacing)
+                 : fmt("(gap %.2f A, T/2 = %.2f A: finite-x O(t/T) terms)", gap, 0.5 * p.spacing)));
   return head.str() + t.str();
 }
 

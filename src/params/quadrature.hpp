@@ -9,14 +9,14 @@
 namespace cntdem {
 
 struct QuadOptions {
-  double rel_tol = 1e-10;   // stop when error <= max(abs_tol, rel_tol*|value|)
+  double rel_tol = 1e-10;  // stop when error <= max(abs_tol, rel_tol*|value|)
   double abs_tol = 0.0;
-  int max_intervals = 4000; // bisections before giving up (result flagged not converged)
+  int max_intervals = 4000;  // bisections before giving up (result flagged not converged)
 };
 
 struct QuadResult {
   double value = 0.0;
-  double error = 0.0;       // estimated absolute error (sum of per-interval |K21 - G10|)
+  double error = 0.0;  // estimated absolute error (sum of per-interval |K21 - G10|)
   int evaluations = 0;
   int intervals = 0;
   bool converged = false;
@@ -30,12 +30,12 @@ QuadResult integrate(const Integrand& f, double a, double b, const QuadOptions& 
 
 // Same, splitting [a, b] first at the given interior points (e.g. where the integrand is
 // sharply peaked) so the adaptive search starts from a good partition.
-QuadResult integrate_split(const Integrand& f, double a, double b,
-                           std::initializer_list<double> breakpoints, const QuadOptions& opt = {});
+QuadResult integrate_split(const Integrand& f, double a, double b, std::initializer_list<double> breakpoints,
+                           const QuadOptions& opt = {});
 
 // Nested 2-D convenience: int_{x0}^{x1} int_{y0}^{y1} f(x,y) dy dx, inner tolerance = outer.
-QuadResult integrate_2d(const std::function<double(double, double)>& f, double x0, double x1,
-                        double y0, double y1, const QuadOptions& opt = {});
+QuadResult integrate_2d(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1,
+                        const QuadOptions& opt = {});
 
 // One K21 panel on [a, b] (no adaptivity); exposed for the exactness tests.
 double kronrod21_panel(const Integrand& f, double a, double b, double* gauss10 = nullptr);

@@ -14,10 +14,10 @@ namespace {
 using constants::pi;
 
 // Inputs the paper takes from elsewhere (Section 3).
-constexpr double paper_spacing = 5.06;            // A, "element spacing T is 5.06 A" (see note in paper_mwcnt)
-constexpr double paper_element_radius = 25.4;     // A, R = half the vdW cutoff
-constexpr double paper_EI_eV_um = 12.0;           // eV*um, atomistic bending stiffness (ref. [5])
-constexpr double element_radius_over_r = 2.5;     // generic R = 2.5 r: cutoff 2R at D = 3 (paper: 25.4 ~ 2.5*10.17)
+constexpr double paper_spacing = 5.06;         // A, "element spacing T is 5.06 A" (see note in paper_mwcnt)
+constexpr double paper_element_radius = 25.4;  // A, R = half the vdW cutoff
+constexpr double paper_EI_eV_um = 12.0;        // eV*um, atomistic bending stiffness (ref. [5])
+constexpr double element_radius_over_r = 2.5;  // generic R = 2.5 r: cutoff 2R at D = 3 (paper: 25.4 ~ 2.5*10.17)
 
 std::string walls_name(const std::vector<Wall>& w) {
   std::ostringstream s;
@@ -43,8 +43,8 @@ TubeParams from_walls_geometry(const std::vector<std::pair<int, int>>& idx, int 
     // One element must be a whole number of cells of every wall, so the walls need one period.
     if (std::abs(w.period - outer.period) > 1e-9 * outer.period) {
       std::ostringstream s;
-      s << "tube_from_walls: walls are not commensurate: (" << w.n << "," << w.m << ") has period "
-        << w.period << " A but (" << outer.n << "," << outer.m << ") has " << outer.period
+      s << "tube_from_walls: walls are not commensurate: (" << w.n << "," << w.m << ") has period " << w.period
+        << " A but (" << outer.n << "," << outer.m << ") has " << outer.period
         << " A; all walls of a MWCNT element must share one translational period "
            "(e.g. all armchair (n,n): a = 2.46 A, or all zigzag (n,0): sqrt(3) a = 4.26 A)";
       throw std::invalid_argument(s.str());
@@ -102,26 +102,28 @@ void finalize_tube_params(TubeParams& p) {
   p.dt_critical = std::min({t_ax, t_sh, t_bend, t_tw}) * constants::ps_per_sqrt_amu_A2_per_eV;
 }
 
-TubeParams tube_from_walls(const std::vector<std::pair<int, int>>& walls, int cells_per_element,
-                           ModuliSource src) {
+TubeParams tube_from_walls(const std::vector<std::pair<int, int>>& walls, int cells_per_element, ModuliSource src) {
   TubeParams p = from_walls_geometry(walls, cells_per_element);
   if (src == ModuliSource::PaperAtomistic) {
     if (!is_paper_wall_set(walls))
-      throw std::invalid_argument("tube_from_walls: ModuliSource::PaperAtomistic (EI = 12.0 eV*um) is "
-                                  "only known for the (5,5)@(10,10)@(15,15) MWCNT, not " + p.name +
-                                  "; use ModuliSource::ShellTheory");
+      throw std::invalid_argument(
+          "tube_from_walls: ModuliSource::PaperAtomistic (EI = 12.0 eV*um) is "
+          "only known for the (5,5)@(10,10)@(15,15) MWCNT, not " +
+          p.name + "; use ModuliSource::ShellTheory");
     p.bending_stiffness = paper_EI_eV_um * constants::A_per_um;
     p.shear = constants::paper_shear_modulus_GPa * constants::eV_A3_per_GPa;
-    p.moduli_source = "paper atomistic: EI = 12.0 eV*um (paper ref. [5]); G = 459 GPa = graphene surface "
-                      "shear modulus / 3.4 A inter-wall spacing";
+    p.moduli_source =
+        "paper atomistic: EI = 12.0 eV*um (paper ref. [5]); G = 459 GPa = graphene surface "
+        "shear modulus / 3.4 A inter-wall spacing";
   } else {
     double sum_r3 = 0;
     for (const Wall& w : p.walls) sum_r3 += w.radius * w.radius * w.radius;
     // Thin shells: each wall's EI = C pi r^3 with in-plane stiffness C = Y h.
     p.bending_stiffness = constants::graphene_in_plane_stiffness * pi * sum_r3;
     p.shear = constants::graphene_surface_shear / constants::interwall_spacing;
-    p.moduli_source = "shell theory: EI = C pi sum(r_i^3), C = 345 N/m graphene in-plane stiffness; "
-                      "G = 156.06 N/m graphene surface shear modulus / 3.4 A (paper's recipe)";
+    p.moduli_source =
+        "shell theory: EI = C pi sum(r_i^3), C = 345 N/m graphene in-plane stiffness; "
+        "G = 156.06 N/m graphene surface shear modulus / 3.4 A (paper's recipe)";
   }
   finalize_tube_params(p);
   return p;

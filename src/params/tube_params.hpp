@@ -16,33 +16,33 @@ enum class ModuliSource {
 };
 
 struct TubeParams {
-  std::string name;                 // "paper-mwcnt" or e.g. "(5,5)@(10,10)"
+  std::string name;  // "paper-mwcnt" or e.g. "(5,5)@(10,10)"
   std::vector<Wall> walls;
   int cells_per_element = 2;
-  std::string moduli_source;        // text saying where E and G came from
+  std::string moduli_source;  // text saying where E and G came from
   // Table 1: element
-  double mass = 0;          // amu
-  double radius = 0;        // element radius R, A (half the vdW cutoff)
-  double inertia = 0;       // (2/5) m R^2, amu A^2
+  double mass = 0;     // amu
+  double radius = 0;   // element radius R, A (half the vdW cutoff)
+  double inertia = 0;  // (2/5) m R^2, amu A^2
   int atoms_per_element = 0;
   // Table 2: parallel bond
-  double spacing = 0;       // T, element spacing = bond length, A
-  double bond_radius = 0;   // r-bar, A
-  double youngs = 0, shear = 0;   // E, G in eV/A^3
-  double bending_stiffness = 0;   // EI, eV*A
-  double kn = 0, ks = 0;          // eV/A^4 (kn = E/T, ks = G/T)
+  double spacing = 0;                                    // T, element spacing = bond length, A
+  double bond_radius = 0;                                // r-bar, A
+  double youngs = 0, shear = 0;                          // E, G in eV/A^3
+  double bending_stiffness = 0;                          // EI, eV*A
+  double kn = 0, ks = 0;                                 // eV/A^4 (kn = E/T, ks = G/T)
   double area = 0, bend_inertia = 0, polar_inertia = 0;  // pi rb^2, pi rb^4/4, pi rb^4/2
   // Table 3: vdW contact, Eq. (1)
-  double tube_radius = 0;   // r used in D = L/r - 2, A (outer wall radius)
+  double tube_radius = 0;         // r used in D = L/r - 2, A (outer wall radius)
   double sigma = 0, epsilon = 0;  // LJ, A and eV
   double a_cc = 0, rho_c = 0;     // A, atoms/A^2
-  double eps_prime = 0;     // eV
+  double eps_prime = 0;           // eV
   double A = 0, B = 0, a_const = 0;
-  double cutoff = 0;        // 2R, A
+  double cutoff = 0;  // 2R, A
   // derived
   double D0 = 0, L0 = 0, V0 = 0;  // Eq.(1) equilibrium D, centre distance (A), V(D0) (eV, per element pair)
   double V_cutoff = 0;            // V at the cutoff, eV
-  double dt_critical = 0;   // ps, min(sqrt(m/(kn A)), sqrt(m/(ks A)), sqrt(I/(kn Ib)), sqrt(I/(ks J)))
+  double dt_critical = 0;         // ps, min(sqrt(m/(kn A)), sqrt(m/(ks A)), sqrt(I/(kn Ib)), sqrt(I/(ks J)))
 };
 
 // The paper's (5,5)@(10,10)@(15,15) MWCNT, Tables 1-3 at 2 cells per element (the paper's
@@ -52,8 +52,7 @@ TubeParams paper_mwcnt(int cells_per_element = 2);
 
 // Any commensurate wall set (all walls must share one translational period), any number of
 // cells per element. PaperAtomistic is accepted only for {(5,5),(10,10),(15,15)}.
-TubeParams tube_from_walls(const std::vector<std::pair<int, int>>& walls, int cells_per_element,
-                           ModuliSource src);
+TubeParams tube_from_walls(const std::vector<std::pair<int, int>>& walls, int cells_per_element, ModuliSource src);
 
 // Named presets: "paper-mwcnt", at any number of cells per element. Throws
 // std::invalid_argument listing the known names.

@@ -34,9 +34,9 @@ struct UniformSpline {
 UniformSpline fit_uniform_spline(double x0, double h, const std::vector<double>& f);
 
 struct VdwEq2Table {
-  double D_lo = 0, D_hi = 0;   // tabulated range (D_lo = the core switch distance)
-  UniformSpline rep, att;      // rho_rep(D), rho_att(D)
-  int quadratures = 0;         // Eq. (2) evaluations it took
+  double D_lo = 0, D_hi = 0;  // tabulated range (D_lo = the core switch distance)
+  UniformSpline rep, att;     // rho_rep(D), rho_att(D)
+  int quadratures = 0;        // Eq. (2) evaluations it took
 };
 
 // Tabulates Eq. (2) for tube p over [D_lo, D_hi] with `intervals` uniform intervals
@@ -45,7 +45,6 @@ VdwEq2Table tabulate_vdw_eq2(const TubeParams& p, double D_lo, double D_hi, int 
 
 // Host evaluation of the tabulated law (energy, dV/dD, d2V/dD2) for D in [D_lo, D_hi]; the
 // device evaluator reproduces it. Used for the core continuation and by tests.
-void vdw_eq2_table_energy(const TubeParams& p, const VdwEq2Table& t, double D, double& V, double& dV,
-                          double& d2V);
+void vdw_eq2_table_energy(const TubeParams& p, const VdwEq2Table& t, double D, double& V, double& dV, double& d2V);
 
 }  // namespace cntdem

@@ -44,10 +44,12 @@ double vdw_plane_integral(double p, bool full_2d, double rel_tol) {
   const double inf = std::numeric_limits<double>::infinity();
   QuadResult r;
   if (full_2d) {
-    r = integrate_2d([p](double t1, double t2) {
+    r = integrate_2d(
+        [p](double t1, double t2) {
           const double c = 1.0 + t1 * t1;
           return std::pow(t2 * t2 + c * c, -p);
-        }, -inf, inf, -inf, inf, opt);
+        },
+        -inf, inf, -inf, inf, opt);
   } else {
     const double k = beta_half(p - 0.5);  // t2 integral: c^(1-2p) * Beta(1/2, p-1/2), c = 1 + t1^2
     r = integrate([p, k](double t1) { return k * std::pow(1.0 + t1 * t1, 1.0 - 2.0 * p); }, -inf, inf, opt);
@@ -98,7 +100,10 @@ Eq2Result vdw_eq2(const TubeParams& p, double L, const Eq2Options& opt) {
       auto f = [&](double th2) {
         const double t = std::sqrt(std::max(r * r + l * l - 2.0 * r * l * std::cos(th2), 0.0));
         double J3 = 0, J6 = 0;
-        if (seg) x_integrals_segment(t, X, J3, J6); else x_integrals_infinite(t, J3, J6);
+        if (seg)
+          x_integrals_segment(t, X, J3, J6);
+        else
+          x_integrals_infinite(t, J3, J6);
         return part == 0 ? s12 * J6 : s6 * J3;
       };
       const QuadResult q = integrate_split(f, 0.0, constants::pi, {w2, 4.0 * w2}, qo);

@@ -22,9 +22,9 @@ double vdw_B_constant();  // ~1.3090 (= 5 pi / 12), computed once by quadrature
 
 // Eq. (1) with the tube's eps', A, B; D dimensionless, energy in eV per element pair.
 double vdw_energy_eq1(const TubeParams& p, double D);
-double vdw_dVdD_eq1(const TubeParams& p, double D);          // eV
-double vdw_force_eq1(const TubeParams& p, double L);         // -(dV/dL) = -(1/r) dV/dD, eV/A (>0 repulsive)
-double vdw_D0_eq1(double A, double B);                       // dV/dD = 0: D0 = (9.5 A / (3.5 B))^(1/6)
+double vdw_dVdD_eq1(const TubeParams& p, double D);   // eV
+double vdw_force_eq1(const TubeParams& p, double L);  // -(dV/dL) = -(1/r) dV/dD, eV/A (>0 repulsive)
+double vdw_D0_eq1(double A, double B);                // dV/dD = 0: D0 = (9.5 A / (3.5 B))^(1/6)
 
 // Axial range of the relative-coordinate x-integral in Eq. (2).
 //  Infinite (default): x in (-inf, inf). T times the exact energy per unit length of two

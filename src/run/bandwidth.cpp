@@ -19,13 +19,15 @@ namespace bandwidth_detail {
 template <class ExecSpace, class V>
 void fill(const V& a) {
   // distinct, non-zero values: an unwritten or misplaced element shows
-  Kokkos::parallel_for("cntdem::bandwidth::fill", Kokkos::RangePolicy<ExecSpace>(0, a.extent(0)),
-                       KOKKOS_LAMBDA(const std::size_t i) { a(i) = 1.0 + 0.5 * static_cast<double>(i); });
+  Kokkos::parallel_for(
+      "cntdem::bandwidth::fill", Kokkos::RangePolicy<ExecSpace>(0, a.extent(0)),
+      KOKKOS_LAMBDA(const std::size_t i) { a(i) = 1.0 + 0.5 * static_cast<double>(i); });
 }
 template <class ExecSpace, class V>
 void copy_kernel(const V& b, const V& a) {
-  Kokkos::parallel_for("cntdem::bandwidth::copy_kernel", Kokkos::RangePolicy<ExecSpace>(0, a.extent(0)),
-                       KOKKOS_LAMBDA(const std::size_t i) { b(i) = a(i); });
+  Kokkos::parallel_for(
+      "cntdem::bandwidth::copy_kernel", Kokkos::RangePolicy<ExecSpace>(0, a.extent(0)),
+      KOKKOS_LAMBDA(const std::size_t i) { b(i) = a(i); });
 }
 template <class ExecSpace, class V>
 long mismatches(const V& b, const V& a) {
@@ -52,7 +54,9 @@ nlohmann::json copy_bandwidth(const std::string& backend, std::size_t n, int rep
     copy();
     ExecSpace().fence();
     const long bad = mismatches<ExecSpace>(b, a);
-    if (bad != 0) throw std::runtime_error(std::string("bandwidth: ") + name + " copy wrong in " + std::to_string(bad) + " elements");
+    if (bad != 0)
+      throw std::runtime_error(std::string("bandwidth: ") + name + " copy wrong in " + std::to_string(bad) +
+                               " elements");
     for (int w = 0; w < 3; ++w) copy();  // warm-up
     ExecSpace().fence();
     std::vector<double> t;
@@ -101,7 +105,8 @@ nlohmann::json measure_copy_bandwidth(const std::string& backend_requested, doub
     std::snprintf(buf, sizeof buf,
                   "--mib %.0f: two Views of %.0f MiB each need %.0f MiB, but only %.0f MiB of %s are free; "
                   "choose --mib %.0f or less",
-                  mib, mib, need_b / 1048576.0, free_b / 1048576.0, where.c_str(), std::floor(free_b / 1048576.0 / 2.0));
+                  mib, mib, need_b / 1048576.0, free_b / 1048576.0, where.c_str(),
+                  std::floor(free_b / 1048576.0 / 2.0));
     throw std::invalid_argument(buf);
   }
 #if defined(KOKKOS_ENABLE_CUDA)

@@ -27,7 +27,8 @@ inline PeriodicBox simulation_box(const Scene& sc, const HostSystem& h) {
     b.length[c] = h.box.hi[c] - h.box.lo[c];
     b.periodic[c] = h.box.periodic[c] ? 1 : 0;
     if (!b.periodic[c]) continue;
-    const std::string edge = std::string("the periodic box edge along ") + axis[c] + " is " + std::to_string(b.length[c]) + " A";
+    const std::string edge =
+        std::string("the periodic box edge along ") + axis[c] + " is " + std::to_string(b.length[c]) + " A";
     if (sc.has("vdw") && !(b.length[c] > 2.0 * list_radius))
       throw SceneError(sc.source, key,
                        edge + "; it must exceed 2 (vdW cutoff + skin) = " + std::to_string(2.0 * list_radius) +
@@ -35,7 +36,8 @@ inline PeriodicBox simulation_box(const Scene& sc, const HostSystem& h) {
                            (generated ? "raise generator.elements" : "enlarge the box or lower vdw.skin") + ")");
     // a bond may stretch to twice its length and still take the right image
     if (!(b.length[c] > 4.0 * bond_length))
-      throw SceneError(sc.source, key, edge + "; it must exceed 4 bond lengths = " + std::to_string(4.0 * bond_length) + " A");
+      throw SceneError(sc.source, key,
+                       edge + "; it must exceed 4 bond lengths = " + std::to_string(4.0 * bond_length) + " A");
   }
   return b;
 }

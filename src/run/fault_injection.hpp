@@ -7,7 +7,7 @@
 namespace cntdem {
 
 struct FaultInjection {
-  long step = -1;      // < 0: off
+  long step = -1;  // < 0: off
   int element = 0;
   std::string effect;  // "bonds", "vdw", "actions" (force poisoned) or "integration" (position poisoned)
   bool armed() const { return step >= 0; }

@@ -47,7 +47,8 @@ class LeapfrogIntegrator final : public TimeIntegrator<ExecSpace> {
   const char* name() const override { return "leapfrog"; }
   double move(const S& s, const Context& c) override {
     if (c.damped)
-      c.timers->time("integrate::leapfrog_damped", [&] { leapfrog_step<ExecSpace, true>(s, c.dt, c.damping, *c.guard); });
+      c.timers->time("integrate::leapfrog_damped",
+                     [&] { leapfrog_step<ExecSpace, true>(s, c.dt, c.damping, *c.guard); });
     else
       c.timers->time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s, c.dt, c.damping, *c.guard); });
     return c.dt;

@@ -27,7 +27,8 @@ class InterruptScope {
   static void raise_for_test(int signal);
 
  private:
-  struct sigaction old_int_ {}, old_term_ {}, old_hup_ {}, old_pipe_ {};
+  struct sigaction old_int_ {
+  }, old_term_{}, old_hup_{}, old_pipe_{};
 };
 
 }  // namespace cntdem

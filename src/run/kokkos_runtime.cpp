@@ -13,8 +13,9 @@ void initialize_kokkos(int threads) {
   // for a CPU run; say so plainly instead of Kokkos' own failure.
   std::string why;
   if (cuda_device_count(&why) == 0)
-    throw std::runtime_error("this cntdem was built with CUDA, whose Kokkos initialises every backend it carries, but " +
-                             why + "; on a machine without a GPU use the CPU build (build/cntdem)");
+    throw std::runtime_error(
+        "this cntdem was built with CUDA, whose Kokkos initialises every backend it carries, but " + why +
+        "; on a machine without a GPU use the CPU build (build/cntdem)");
 #endif
 #if KOKKOS_VERSION >= 40000
   Kokkos::InitializationSettings s;

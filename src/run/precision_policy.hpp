@@ -44,7 +44,8 @@ inline double mixed_residual_floor(const Scene& sc, const HostSystem& h, std::si
     const double T = p.spacing, R = p.radius;
     if (sc.has("vdw")) {
       const double D = p.D0;
-      const double s_vdw = 4 * p.eps_prime * (9.5 * p.A * std::pow(D, -10.5) + 3.5 * p.B * std::pow(D, -4.5)) / p.tube_radius;
+      const double s_vdw =
+          4 * p.eps_prime * (9.5 * p.A * std::pow(D, -10.5) + 3.5 * p.B * std::pow(D, -4.5)) / p.tube_radius;
       floor = std::max(floor, gamma * 2 * s_vdw);
     }
     if (!sc.has("bonds")) continue;
@@ -89,15 +90,17 @@ inline void check_mixed_precision(const Scene& sc, const HostSystem& h, double d
         throw SceneError(sc.source, "stage[" + std::to_string(k) + "].until_max_force", buf);
       }
     }
-    const bool damped = (sc.has("local_damping") && (st.local_alpha < 0 ? sc.damping.local_alpha : st.local_alpha) > 0) ||
-                        (sc.has("viscous_damping") && (st.viscous_rate < 0 ? sc.damping.viscous_rate : st.viscous_rate) > 0);
+    const bool damped =
+        (sc.has("local_damping") && (st.local_alpha < 0 ? sc.damping.local_alpha : st.local_alpha) > 0) ||
+        (sc.has("viscous_damping") && (st.viscous_rate < 0 ? sc.damping.viscous_rate : st.viscous_rate) > 0);
     if (st.method == StageMethod::Dynamics && !damped && dt < mixed_min_step_fraction() * dt_c) {
-      std::snprintf(buf, sizeof buf,
-                    "\"mixed\" with an undamped stage (stage[%zu]) at dt = %.3g x the critical step: below %.2g (= "
-                    "sqrt(gamma), gamma = %.2g the float laws' relative error) the integrator's energy error (dt/dt_c)^2 "
-                    "is smaller than the float forces' and the energy record measures rounding; use \"double\" or a "
-                    "larger dt",
-                    k, dt / dt_c, mixed_min_step_fraction(), FloatLawBudget::law_relative_error);
+      std::snprintf(
+          buf, sizeof buf,
+          "\"mixed\" with an undamped stage (stage[%zu]) at dt = %.3g x the critical step: below %.2g (= "
+          "sqrt(gamma), gamma = %.2g the float laws' relative error) the integrator's energy error (dt/dt_c)^2 "
+          "is smaller than the float forces' and the energy record measures rounding; use \"double\" or a "
+          "larger dt",
+          k, dt / dt_c, mixed_min_step_fraction(), FloatLawBudget::law_relative_error);
       throw SceneError(sc.source, "precision.forces", buf);
     }
   }

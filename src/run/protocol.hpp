@@ -158,7 +158,8 @@ class Protocol {
         char num[96];
         if (a.type == ActionType::Force) {
           ratio = per_element / force_scale, unit = "eV/A per element";
-          std::snprintf(num, sizeof num, "E A = %.3g eV/A, the force that stretches a bond by its own length", force_scale);
+          std::snprintf(num, sizeof num, "E A = %.3g eV/A, the force that stretches a bond by its own length",
+                        force_scale);
         } else if (a.type == ActionType::Moment) {
           ratio = per_element / (force_scale * p.radius), unit = "eV per element";
           std::snprintf(num, sizeof num, "E A R = %.3g eV", force_scale * p.radius);
@@ -171,8 +172,8 @@ class Protocol {
         }
         if (ratio > worst_ratio) {
           char line[400];
-          std::snprintf(line, sizeof line, "the %s on group '%s' (%.3g %s, %.3g x %s)", name_of(a.type), a.group.c_str(),
-                        action_info(a.type).load ? per_element : mag, unit.c_str(), ratio, num);
+          std::snprintf(line, sizeof line, "the %s on group '%s' (%.3g %s, %.3g x %s)", name_of(a.type),
+                        a.group.c_str(), action_info(a.type).load ? per_element : mag, unit.c_str(), ratio, num);
           worst = line, worst_ratio = ratio;
         }
       }
@@ -183,7 +184,8 @@ class Protocol {
  private:
   // The scene's damping, or a stage's override (values >= 0).
   void set_damping(double local_alpha, double viscous_rate) {
-    damping_.local_alpha = scene_.has("local_damping") ? (local_alpha >= 0 ? local_alpha : scene_.damping.local_alpha) : 0.0;
+    damping_.local_alpha =
+        scene_.has("local_damping") ? (local_alpha >= 0 ? local_alpha : scene_.damping.local_alpha) : 0.0;
     damping_.viscous_rate =
         scene_.has("viscous_damping") ? (viscous_rate >= 0 ? viscous_rate : scene_.damping.viscous_rate) : 0.0;
     damped_ = damping_.local_alpha > 0 || damping_.viscous_rate > 0;

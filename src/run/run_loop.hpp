@@ -22,10 +22,10 @@ struct LoopSchedule {
   long total_steps = 0;
   long frame_every = 1;
   long thermo_every = 1;
-  long check_every = 1;       // health checks (NaN trap, guard) and stop criteria
+  long check_every = 1;  // health checks (NaN trap, guard) and stop criteria
   bool checkpoints = false;
   long checkpoint_every = 0;
-  long restart_step = -1;     // the step a restart resumed from (its checkpoint is not rewritten)
+  long restart_step = -1;       // the step a restart resumed from (its checkpoint is not rewritten)
   long interrupt_at_step = -1;  // test hook: act as if a SIGINT arrived at this step
 
   // The scene's cadences ([output]), with its defaults: about 40 frames and
@@ -41,7 +41,8 @@ struct LoopSchedule {
     s.check_every = o.check_every > 0 ? o.check_every : std::min(s.thermo_every, 100L);
     s.checkpoints = checkpoints && o.checkpoint;
     long every = checkpoint_every >= 0 ? checkpoint_every : o.checkpoint_every;
-    if (every <= 0) every = std::max(s.check_every, (s.total_steps / 10 + s.check_every - 1) / s.check_every * s.check_every);
+    if (every <= 0)
+      every = std::max(s.check_every, (s.total_steps / 10 + s.check_every - 1) / s.check_every * s.check_every);
     s.checkpoint_every = every;
     return s;
   }
@@ -57,9 +58,9 @@ struct RunBookmark {
 // A regular check of the loop (thermo computed).
 struct LoopCheck {
   const StageSpec* stage = nullptr;
-  long k = 0;          // steps into the stage
-  bool log = false;    // a thermo line is due
-  bool urgent = false; // the first step of a stage, or a signal: show it now
+  long k = 0;           // steps into the stage
+  bool log = false;     // a thermo line is due
+  bool urgent = false;  // the first step of a stage, or a signal: show it now
   bool last_stage = false;
 };
 
@@ -176,7 +177,8 @@ class RunLoop {
           });
       }
       if (regular) {
-        const LoopCheck c{&st, k, step % sc_.thermo_every == 0 || k == 0 || signal != 0, k == 0 || signal != 0, last_stage};
+        const LoopCheck c{&st, k, step % sc_.thermo_every == 0 || k == 0 || signal != 0, k == 0 || signal != 0,
+                          last_stage};
         outputs([&] {
           last_ = sim_.thermo();
           for (auto* o : observers_) o->check(sim_, last_, c);

@@ -32,7 +32,8 @@ class RunWriter {
 inline std::vector<std::string> thermo_columns(const Thermo& t) {
   std::vector<std::string> c{"time[ps]"};
   for (const auto& [name, e] : t.energies) c.push_back("E_" + name + "[eV]");
-  for (const char* rest : {"E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]", "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"})
+  for (const char* rest :
+       {"E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]", "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"})
     c.push_back(rest);
   return c;
 }
@@ -104,11 +105,18 @@ class ThermoRunWriter final : public RunWriter {
 // the records the loop rewrites whole, the writers' files, the pictures.
 inline const std::vector<std::string>& run_output_files() {
   static const std::vector<std::string> files = [] {
-    std::vector<std::string> f{"run.json", "run.json.tmp", "scene.toml", "scene.toml.tmp", "kokkos_configuration.txt",
-                               "kokkos_configuration.txt.tmp", "checkpoint.h5", "checkpoint.h5.tmp"};
+    std::vector<std::string> f{"run.json",
+                               "run.json.tmp",
+                               "scene.toml",
+                               "scene.toml.tmp",
+                               "kokkos_configuration.txt",
+                               "kokkos_configuration.txt.tmp",
+                               "checkpoint.h5",
+                               "checkpoint.h5.tmp"};
     for (const auto& names : {H5mdRunWriter::file_names(), DumpRunWriter::file_names(), ThermoRunWriter::file_names()})
       f.insert(f.end(), names.begin(), names.end());
-    for (const char* png : {"energy_history.png", "energy_history.png.tmp", "configuration.png", "configuration.png.tmp"})
+    for (const char* png :
+         {"energy_history.png", "energy_history.png.tmp", "configuration.png", "configuration.png.tmp"})
       f.push_back(png);
     return f;
   }();

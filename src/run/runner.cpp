@@ -58,7 +58,8 @@ void make_pictures(const std::string& dir, bool quiet) {
   }
   std::string why;
   if (run_program({py, script, path_argument(dir)}, quiet, &why) != 0)
-    std::cerr << "warning: picture step failed (" << script << ": " << why << "); the simulation outputs are complete\n";
+    std::cerr << "warning: picture step failed (" << script << ": " << why
+              << "); the simulation outputs are complete\n";
 }
 
 nlohmann::json run_scene(const Scene& scene, const RunOptions& opts) {

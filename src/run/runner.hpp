@@ -13,14 +13,14 @@ struct RunOptions {
   std::string out_dir = "out";
   std::string backend = "default";  // serial | openmp | cuda | default (the best compiled in)
   bool quiet = false;
-  bool plots = true;                // run tools/plot_run.py after the run
-  bool outputs = true;              // write files at all (tests may turn them off)
-  std::string restart;              // checkpoint file to continue from; "" = start from the scene
-  long checkpoint_every = -1;       // steps between checkpoints; < 0 = the scene's [output] checkpoint_every
-  bool profile = false;             // per-kernel times (fences each kernel group); also [output] profile = true
-  bool overwrite = false;           // replace a previous run's files in out_dir instead of keeping them in previous.N/
-  FaultInjection fault;             // test hook for the NaN trap; off by default
-  long interrupt_at_step = -1;      // test hook: act as if SIGINT arrived at this step; < 0 = off
+  bool plots = true;            // run tools/plot_run.py after the run
+  bool outputs = true;          // write files at all (tests may turn them off)
+  std::string restart;          // checkpoint file to continue from; "" = start from the scene
+  long checkpoint_every = -1;   // steps between checkpoints; < 0 = the scene's [output] checkpoint_every
+  bool profile = false;         // per-kernel times (fences each kernel group); also [output] profile = true
+  bool overwrite = false;       // replace a previous run's files in out_dir instead of keeping them in previous.N/
+  FaultInjection fault;         // test hook for the NaN trap; off by default
+  long interrupt_at_step = -1;  // test hook: act as if SIGINT arrived at this step; < 0 = off
 };
 
 // Backends compiled into this binary, best first.

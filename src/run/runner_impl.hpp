@@ -49,7 +49,8 @@ inline std::string keep_previous_run(const std::string& dir, bool overwrite) {
   if (found.empty()) return "";
   if (overwrite) {
     for (const auto& f : found)
-      if (!fs::remove(f, ec) && ec) throw std::runtime_error("output folder '" + dir + "': cannot remove " + f.string() + ": " + ec.message());
+      if (!fs::remove(f, ec) && ec)
+        throw std::runtime_error("output folder '" + dir + "': cannot remove " + f.string() + ": " + ec.message());
     return "";
   }
   fs::path keep;
@@ -59,10 +60,14 @@ inline std::string keep_previous_run(const std::string& dir, bool overwrite) {
     if (n > 100000) throw std::runtime_error("output folder '" + dir + "': too many previous.N folders");
   }
   fs::create_directory(keep, ec);
-  if (ec) throw std::runtime_error("output folder '" + dir + "': cannot create " + keep.string() + " to keep the previous run: " + ec.message());
+  if (ec)
+    throw std::runtime_error("output folder '" + dir + "': cannot create " + keep.string() +
+                             " to keep the previous run: " + ec.message());
   for (const auto& f : found) {
     fs::rename(f, keep / f.filename(), ec);
-    if (ec) throw std::runtime_error("output folder '" + dir + "': cannot move " + f.string() + " into " + keep.string() + ": " + ec.message());
+    if (ec)
+      throw std::runtime_error("output folder '" + dir + "': cannot move " + f.string() + " into " + keep.string() +
+                               ": " + ec.message());
   }
   return keep.string();
 }
@@ -81,10 +86,11 @@ inline void check_checkpoint_scene(const io::CheckpointData& c, const Scene& sce
     if (!gb) lb = "<end of file>";
     if (la != lb || (!ga && !gb)) break;
   }
-  throw io::CheckpointError(file, "was written for another scene (scene hash " + io::scene_hash(c.scene_text) + ", " + scene.source +
-                                      " has " + io::scene_hash(scene.text) + "): line " + std::to_string(line) +
-                                      " differs: the checkpoint's scene has '" + la + "', " + scene.source + " has '" + lb +
-                                      "'. Restart with the scene stored in the checkpoint: cntdem run --restart " + file);
+  throw io::CheckpointError(
+      file, "was written for another scene (scene hash " + io::scene_hash(c.scene_text) + ", " + scene.source +
+                " has " + io::scene_hash(scene.text) + "): line " + std::to_string(line) +
+                " differs: the checkpoint's scene has '" + la + "', " + scene.source + " has '" + lb +
+                "'. Restart with the scene stored in the checkpoint: cntdem run --restart " + file);
 }
 
 // Everything written during a run; each writer flushes as it goes so an
@@ -194,13 +200,17 @@ inline void set_output_box(io::StaticData& st, const HostSystem& host) {
 // The box and the generator, for the run record.
 inline void record_box_and_generator(nlohmann::json& rec, const Scene& scene, const HostSystem& host) {
   if (!scene.overrides.empty()) rec["overrides"] = scene.overrides;
-  if (host.box.given)
-    rec["box"] = {{"lo_A", host.box.lo}, {"hi_A", host.box.hi}, {"periodic", host.box.periodic}};
+  if (host.box.given) rec["box"] = {{"lo_A", host.box.lo}, {"hi_A", host.box.hi}, {"periodic", host.box.periodic}};
   const GeneratorReport& g = host.generated;
   if (!g.type.empty())
-    rec["generator"] = {{"type", g.type}, {"requested_elements", g.requested}, {"elements", g.elements},
-                        {"tubes", g.tubes}, {"tube_elements", g.tube_elements}, {"seed", g.seed},
-                        {"seconds", g.seconds}, {"notes", g.notes}};
+    rec["generator"] = {{"type", g.type},
+                        {"requested_elements", g.requested},
+                        {"elements", g.elements},
+                        {"tubes", g.tubes},
+                        {"tube_elements", g.tube_elements},
+                        {"seed", g.seed},
+                        {"seconds", g.seconds},
+                        {"notes", g.notes}};
 }
 
 template <class ExecSpace>
@@ -234,8 +244,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   rec["scene"] = {{"name", scene.name}, {"source", scene.source}};
   rec["backend"] = backend;
   rec["threads"] = ExecSpace().concurrency();
-  rec["kokkos_version"] = std::to_string(KOKKOS_VERSION / 10000) + "." + std::to_string(KOKKOS_VERSION / 100 % 100) + "." +
-                          std::to_string(KOKKOS_VERSION % 100);
+  rec["kokkos_version"] = std::to_string(KOKKOS_VERSION / 10000) + "." + std::to_string(KOKKOS_VERSION / 100 % 100) +
+                          "." + std::to_string(KOKKOS_VERSION % 100);
   describe_device(rec, backend);  // CPU model, or the GPU (name, compute capability, memory)
   rec["elements"] = host.n;
   rec["bonds"] = host.bonds.size();
@@ -255,8 +265,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   record_box_and_generator(rec, scene, host);
   rec["status"] = "running";
   if (ck)
-    rec["restarted_from"] = {{"checkpoint", opts.restart}, {"step", ck->step}, {"created", ck->created},
-                             {"git_hash", ck->git_hash}, {"program_version", ck->program_version}};
+    rec["restarted_from"] = {{"checkpoint", opts.restart},
+                             {"step", ck->step},
+                             {"created", ck->created},
+                             {"git_hash", ck->git_hash},
+                             {"program_version", ck->program_version}};
 
   const LoopSchedule sched = [&] {
     LoopSchedule l = LoopSchedule::of(scene, opts.outputs, opts.checkpoint_every);
@@ -276,53 +289,53 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
 
   if (opts.outputs) out.folder = std::make_unique<io::OutputFolder>(dir, run_output_files());
   if (opts.outputs) try {
-    // a restart from this very folder: its checkpoint is about to be kept or replaced
-    std::error_code same_ec;
-    const bool restart_here = ck && fs::equivalent(opts.restart, fs::path(dir) / "checkpoint.h5", same_ec);
-    const std::string kept = keep_previous_run(dir, opts.overwrite);
-    if (!kept.empty()) {
-      rec["previous_run_kept_in"] = kept;
-      if (!opts.quiet) std::printf("the previous run in %s was moved to %s\n", dir.c_str(), kept.c_str());
-    }
-    if (restart_here) {
-      rec["restarted_from"]["checkpoint"] =
-          kept.empty() ? opts.restart + " (since replaced by this run's checkpoints)" : kept + "/checkpoint.h5";
-    }
-    out.folder->write_atomically("scene.toml", scene.text);
-    {
-      // the Kokkos build and runtime configuration, for the record
-      std::ostringstream f;
-      Kokkos::print_configuration(f, true);
-      out.folder->write_atomically("kokkos_configuration.txt", f.str());
-    }
-    auto& st = out.statics;
-    st.n = host.n;
-    st.id.resize(host.n);
-    for (int i = 0; i < host.n; ++i) st.id[i] = i;
-    st.tube = host.tube;
-    st.radius = host.radius;
-    st.tube_radius = host.tube_radius;
-    for (const auto& b : host.bonds) st.bonds.push_back({b[0], b[1]});
-    st.scene_text = scene.text;
-    st.scene_name = scene.name;
-    st.program_version = program_version();
-    st.git_hash = git_hash();
-    set_output_box(st, host);
-    if (scene.output.h5md) out.writers.push_back(std::make_unique<H5mdRunWriter>(*out.folder, st));
-    if (scene.output.dump) out.writers.push_back(std::make_unique<DumpRunWriter>(*out.folder, st));
-    out.writers.push_back(std::make_unique<ThermoRunWriter>(*out.folder, sim.thermo_layout()));
-    write_record();
-  } catch (const std::exception& e) {
-    // the record says why the run never started, in the room kept for it
-    out.folder->release_reserve();
-    rec["status"] = std::string("failed: ") + e.what() + " (while creating the outputs, before step " +
-                    std::to_string(sim.step_count()) + ")";
-    try {
+      // a restart from this very folder: its checkpoint is about to be kept or replaced
+      std::error_code same_ec;
+      const bool restart_here = ck && fs::equivalent(opts.restart, fs::path(dir) / "checkpoint.h5", same_ec);
+      const std::string kept = keep_previous_run(dir, opts.overwrite);
+      if (!kept.empty()) {
+        rec["previous_run_kept_in"] = kept;
+        if (!opts.quiet) std::printf("the previous run in %s was moved to %s\n", dir.c_str(), kept.c_str());
+      }
+      if (restart_here) {
+        rec["restarted_from"]["checkpoint"] =
+            kept.empty() ? opts.restart + " (since replaced by this run's checkpoints)" : kept + "/checkpoint.h5";
+      }
+      out.folder->write_atomically("scene.toml", scene.text);
+      {
+        // the Kokkos build and runtime configuration, for the record
+        std::ostringstream f;
+        Kokkos::print_configuration(f, true);
+        out.folder->write_atomically("kokkos_configuration.txt", f.str());
+      }
+      auto& st = out.statics;
+      st.n = host.n;
+      st.id.resize(host.n);
+      for (int i = 0; i < host.n; ++i) st.id[i] = i;
+      st.tube = host.tube;
+      st.radius = host.radius;
+      st.tube_radius = host.tube_radius;
+      for (const auto& b : host.bonds) st.bonds.push_back({b[0], b[1]});
+      st.scene_text = scene.text;
+      st.scene_name = scene.name;
+      st.program_version = program_version();
+      st.git_hash = git_hash();
+      set_output_box(st, host);
+      if (scene.output.h5md) out.writers.push_back(std::make_unique<H5mdRunWriter>(*out.folder, st));
+      if (scene.output.dump) out.writers.push_back(std::make_unique<DumpRunWriter>(*out.folder, st));
+      out.writers.push_back(std::make_unique<ThermoRunWriter>(*out.folder, sim.thermo_layout()));
       write_record();
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {
+      // the record says why the run never started, in the room kept for it
+      out.folder->release_reserve();
+      rec["status"] = std::string("failed: ") + e.what() + " (while creating the outputs, before step " +
+                      std::to_string(sim.step_count()) + ")";
+      try {
+        write_record();
+      } catch (const std::exception&) {
+      }
+      throw;
     }
-    throw;
-  }
 
   auto last_print = clock::now() - std::chrono::hours(1);
   auto progress = [&](const Thermo& t, const std::string& stage, bool force_print) {
@@ -381,7 +394,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       if (c.log)
         for (auto& w : out.writers) w->thermo(t);
       progress(t, c.stage->name, c.urgent);
-      if (*tips && c.last_stage) (*tips)->add(sim.time(), sim.download().x);  // sampled at every check of the last stage
+      if (*tips && c.last_stage)
+        (*tips)->add(sim.time(), sim.download().x);  // sampled at every check of the last stage
     }
     void checkpoint(const io::CheckpointData& d, const RunBookmark& mark, const nlohmann::json& history) override {
       save(d, mark, history);
@@ -417,7 +431,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     // a full disk: the room set aside at the start is for this record
     if (out.folder) out.folder->release_reserve();
     try {
-      out.finish();  // every file up to date, as far as it can be
+      out.finish();                    // every file up to date, as far as it can be
     } catch (const std::exception&) {  // the failure itself, most likely; already reported
     }
     const long detected = sim.step_count();
@@ -453,11 +467,14 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
                              {"effect", origin.effect},
                              {"what", origin.what},
                              {"replayed_from_step", origin.replayed_from}};
-        why += "; first " + origin.what + " at step " + std::to_string(origin.step) + " in element " + std::to_string(origin.element) +
-               " (tube " + std::to_string(host.tube[origin.element]) + ", index " + std::to_string(host.index[origin.element]) +
-               "), produced by effect '" + origin.effect + "' (replayed from step " + std::to_string(origin.replayed_from) + ")";
+        why += "; first " + origin.what + " at step " + std::to_string(origin.step) + " in element " +
+               std::to_string(origin.element) + " (tube " + std::to_string(host.tube[origin.element]) + ", index " +
+               std::to_string(host.index[origin.element]) + "), produced by effect '" + origin.effect +
+               "' (replayed from step " + std::to_string(origin.replayed_from) + ")";
       } else if (!origin.error.empty()) {
-        failure["origin"] = {{"step", origin.step}, {"effect", origin.effect}, {"error", origin.error},
+        failure["origin"] = {{"step", origin.step},
+                             {"effect", origin.effect},
+                             {"error", origin.error},
                              {"replayed_from_step", origin.replayed_from}};
       }
     }
@@ -472,7 +489,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     try {
       write_record();
     } catch (const std::exception& we) {
-      std::fprintf(stderr, "cntdem: cannot write the run record: %s; %s/run.json still holds the record of the run's start\n",
+      std::fprintf(stderr,
+                   "cntdem: cannot write the run record: %s; %s/run.json still holds the record of the run's start\n",
                    we.what(), dir.c_str());
     }
     // the same kind of error, with what the trap found and where the last good state is
@@ -518,35 +536,41 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::string not_a_ring;
     char why[256];
     if (!r.closed) {
-      std::snprintf(why, sizeof why,
-                    "the tube is not a closed loop (it turns %.3g rad about the fitted centre, a ring needs more than 2 pi = "
-                    "6.283, with its overlapping ends in vdW contact)",
-                    r.turning_angle);
+      std::snprintf(
+          why, sizeof why,
+          "the tube is not a closed loop (it turns %.3g rad about the fitted centre, a ring needs more than 2 pi = "
+          "6.283, with its overlapping ends in vdW contact)",
+          r.turning_angle);
       not_a_ring = why;
     } else if (!(r.fit_rms <= 0.1 * r.radius && r.out_of_plane_rms <= 0.1 * r.radius)) {
-      std::snprintf(why, sizeof why,
-                    "the loop is far from a circle (rms distance from the fitted circle %.3g nm, out of its plane %.3g nm, "
-                    "against 10%% of the radius %.3g nm)",
-                    r.fit_rms / 10, r.out_of_plane_rms / 10, r.radius / 10);
+      std::snprintf(
+          why, sizeof why,
+          "the loop is far from a circle (rms distance from the fitted circle %.3g nm, out of its plane %.3g nm, "
+          "against 10%% of the radius %.3g nm)",
+          r.fit_rms / 10, r.out_of_plane_rms / 10, r.radius / 10);
       not_a_ring = why;
     }
     if (!not_a_ring.empty())
-      rec["analysis"] = {{"type", "ring"}, {"applies", false}, {"reason", not_a_ring},
-                         {"closed", r.closed}, {"turning_angle_rad", r.turning_angle},
-                         {"circle_fit_rms_nm", r.fit_rms / 10}, {"out_of_plane_rms_nm", r.out_of_plane_rms / 10}};
+      rec["analysis"] = {{"type", "ring"},
+                         {"applies", false},
+                         {"reason", not_a_ring},
+                         {"closed", r.closed},
+                         {"turning_angle_rad", r.turning_angle},
+                         {"circle_fit_rms_nm", r.fit_rms / 10},
+                         {"out_of_plane_rms_nm", r.out_of_plane_rms / 10}};
     else
-    rec["analysis"] = {{"type", "ring"},
-                       {"applies", true},
-                       {"closed", r.closed},
-                       {"radius_nm", r.radius / 10},
-                       {"curvature_per_nm", r.curvature * 10},
-                       {"max_local_curvature_per_nm", r.max_local_curvature * 10},
-                       {"overlap_length_nm", r.overlap_length / 10},
-                       {"contact_elements", r.elements_in_contact},
-                       {"contact_overlap_length_nm", r.contact_overlap_length / 10},
-                       {"turning_angle_rad", r.turning_angle},
-                       {"out_of_plane_rms_nm", r.out_of_plane_rms / 10},
-                       {"circle_fit_rms_nm", r.fit_rms / 10}};
+      rec["analysis"] = {{"type", "ring"},
+                         {"applies", true},
+                         {"closed", r.closed},
+                         {"radius_nm", r.radius / 10},
+                         {"curvature_per_nm", r.curvature * 10},
+                         {"max_local_curvature_per_nm", r.max_local_curvature * 10},
+                         {"overlap_length_nm", r.overlap_length / 10},
+                         {"contact_elements", r.elements_in_contact},
+                         {"contact_overlap_length_nm", r.contact_overlap_length / 10},
+                         {"turning_angle_rad", r.turning_angle},
+                         {"out_of_plane_rms_nm", r.out_of_plane_rms / 10},
+                         {"circle_fit_rms_nm", r.fit_rms / 10}};
   } else if (scene.analysis == Analysis::TubePair && host.tubes.size() >= 2) {
     const auto& a = host.tubes[0];
     const auto& b = host.tubes[1];
@@ -564,8 +588,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   if (stop_signal) {
     const std::string name = InterruptScope::name(stop_signal);
     rec["status"] = "interrupted (" + name + ") at step " + std::to_string(sim.step_count());
-    rec["interrupted"] = {{"signal", name}, {"signal_number", stop_signal}, {"step", sim.step_count()},
-                          {"checkpoint", checkpoints ? nlohmann::json(dir + "/checkpoint.h5") : nlohmann::json(nullptr)}};
+    rec["interrupted"] = {
+        {"signal", name},
+        {"signal_number", stop_signal},
+        {"step", sim.step_count()},
+        {"checkpoint", checkpoints ? nlohmann::json(dir + "/checkpoint.h5") : nlohmann::json(nullptr)}};
   } else {
     rec["status"] = "completed";
   }
@@ -574,8 +601,9 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   try {
     write_record();
   } catch (const std::exception& e) {
-    throw io::OutputError(std::string("the run ended (") + rec["status"].get<std::string>() + ") but its record could not be written: " +
-                          e.what() + "; " + dir + "/run.json still holds the record of the run's start");
+    throw io::OutputError(std::string("the run ended (") + rec["status"].get<std::string>() +
+                          ") but its record could not be written: " + e.what() + "; " + dir +
+                          "/run.json still holds the record of the run's start");
   }
   if (!stop_signal && opts.plots && scene.output.plots && scene.output.h5md && out.folder)
     make_pictures(dir, opts.quiet);  // still holding the folder's lock

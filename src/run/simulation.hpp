@@ -36,7 +36,7 @@ namespace cntdem {
 // at t for velocity Verlet).
 struct Thermo {
   long step = 0;
-  double time = 0;  // ps
+  double time = 0;                                       // ps
   std::vector<std::pair<std::string, double>> energies;  // the pipeline's energy terms, in its order ("bond", "vdw")
   Observables obs;
   double torque_scale = 0;  // 1/R: counts a residual torque M as a force M/R
@@ -61,7 +61,7 @@ struct Thermo {
 // Host copies of the state, for output and analysis.
 struct HostState {
   std::vector<double> x, v, q, omega, force, torque;
-  std::vector<int> vdw_choice_count;               // per element, when vdW runs
+  std::vector<int> vdw_choice_count;  // per element, when vdW runs
 };
 
 // Raised when the state stops being finite; names the element and step.
@@ -253,12 +253,12 @@ class Simulation {
   // Where a non-finite value came from.
   struct NonFiniteOrigin {
     bool found = false;
-    long step = -1;          // the step whose effect produced it
+    long step = -1;  // the step whose effect produced it
     int element = -1;
-    std::string effect;      // bonds, vdw, actions, integration, ... or "restored state"
-    std::string what;        // "non-finite value" or "stability limit exceeded" (the guard froze the element)
-    std::string error;       // an exception the replay met instead
-    long replayed_from = -1; // the good state the replay started from
+    std::string effect;       // bonds, vdw, actions, integration, ... or "restored state"
+    std::string what;         // "non-finite value" or "stability limit exceeded" (the guard froze the element)
+    std::string error;        // an exception the replay met instead
+    long replayed_from = -1;  // the good state the replay started from
   };
 
   // Replays from the last good state to `detected_step` (re-applying any
@@ -309,9 +309,9 @@ class Simulation {
     long step = 0;
     int stage_index = -1;
     long stage_start = 0;
-    double last_move_dt = 0;      // the step of the last position update (0 before any)
-    bool pending_close = false;   // velocity Verlet: the drift awaits its closing half kick
-    FireController::State fire;   // a FIRE stage's controller
+    double last_move_dt = 0;     // the step of the last position update (0 before any)
+    bool pending_close = false;  // velocity Verlet: the drift awaits its closing half kick
+    FireController::State fire;  // a FIRE stage's controller
   };
   struct StageEntry {
     long step;
@@ -319,8 +319,8 @@ class Simulation {
     bool after_compute;  // entered after this step's forces were computed (early stop of the previous stage)
   };
   Clock clock() const {
-    return {step_, protocol_.stage_index(), protocol_.stage_start(), last_move_dt_, velocity_verlet_.pending(),
-            fire_.controller().state()};
+    return {step_,         protocol_.stage_index(),    protocol_.stage_start(),
+            last_move_dt_, velocity_verlet_.pending(), fire_.controller().state()};
   }
   static std::vector<std::pair<std::string, double>> integrator_values(const Clock& k);
   static Clock clock_from(const io::CheckpointData& c, const std::string& file);
@@ -342,7 +342,7 @@ class Simulation {
   long step_ = 0;
   double time_ = 0;
   long forces_step_ = -1;
-  double last_move_dt_ = 0;     // the step of the last position update (0 before any)
+  double last_move_dt_ = 0;  // the step of the last position update (0 before any)
   std::vector<std::unique_ptr<ForceStage<ExecSpace>>> stages_;
   const ForceStage<ExecSpace>* bonds_ = nullptr;
   VdwStage<ExecSpace>* vdw_ = nullptr;
@@ -352,8 +352,8 @@ class Simulation {
   FireIntegrator<ExecSpace> fire_;
   TimeIntegrator<ExecSpace>* dynamics_ = nullptr;    // the scene's integrator for dynamics stages
   TimeIntegrator<ExecSpace>* integrator_ = nullptr;  // the current stage's (dynamics_ or &fire_)
-  double dt_undamped_ = 0;      // critical step without damping, ps
-  double guard_speed_ = 0, guard_spin_ = 0;  // stability guard limits, A/ps and rad/ps
+  double dt_undamped_ = 0;                           // critical step without damping, ps
+  double guard_speed_ = 0, guard_spin_ = 0;          // stability guard limits, A/ps and rad/ps
   StabilityGuard<ExecSpace> guard_;
   double torque_scale_ = 0;
   KernelTimers timers_;
@@ -374,8 +374,10 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
       s_(upload_system<ExecSpace>(scene, host)),
       dt_(choose_time_step(scene, host)),
       protocol_(scene, host) {
-  if (scene.time.integrator == Integrator::VelocityVerlet) dynamics_ = &velocity_verlet_;
-  else dynamics_ = &leapfrog_;
+  if (scene.time.integrator == Integrator::VelocityVerlet)
+    dynamics_ = &velocity_verlet_;
+  else
+    dynamics_ = &leapfrog_;
   integrator_ = dynamics_;
   // the pipeline: the scene's effects that run kernels of their own, in the
   // catalog's order (damping runs fused into the integrators)
@@ -434,8 +436,8 @@ auto Simulation<ExecSpace>::check_health() -> void {
   if (bad >= 0)
     throw NonFiniteError(bad, step_,
                          "non-finite state at step " + std::to_string(step_) + ", element " + std::to_string(bad) +
-                             " (tube " + std::to_string(host_.tube[bad]) + ", index " + std::to_string(host_.index[bad]) +
-                             "); effects in the pipeline: " + join(pipeline()));
+                             " (tube " + std::to_string(host_.tube[bad]) + ", index " +
+                             std::to_string(host_.index[bad]) + "); effects in the pipeline: " + join(pipeline()));
   for (const auto& st : stages_) st->check();
 }
 
@@ -477,7 +479,8 @@ auto Simulation<ExecSpace>::check_stability() -> void {
                              " (tube " + std::to_string(host_.tube[e]) + ", index " + std::to_string(host_.index[e]) +
                              "): its " + (std::isfinite(speed) ? "spin" : "velocity") +
                              " became non-finite in the position update (the stability guard froze it); "
-                             "effects in the pipeline: " + join(pipeline()));
+                             "effects in the pipeline: " +
+                             join(pipeline()));
   const double dtc = critical_time_step(host_, scene_);
   char buf[640];
   std::snprintf(buf, sizeof buf,
@@ -499,7 +502,8 @@ auto Simulation<ExecSpace>::instability_advice(double dtc) const -> std::string 
   const std::string worst = protocol_.largest_load(guard_speed_, guard_spin_, &worst_ratio);
   const StageSpec* stage = protocol_.stage();
   std::string advice = "dt is within the critical step, so a smaller dt is unlikely to help: ";
-  if (worst.empty()) return advice + "look for elements started overlapping or far too close, or initial velocities far too large.";
+  if (worst.empty())
+    return advice + "look for elements started overlapping or far too close, or initial velocities far too large.";
   return advice + "the largest load of stage '" + (stage ? stage->name : std::string()) + "' is " + worst +
          (worst_ratio > 0.01 ? "; reduce it, or ramp it in (ramp = \"linear\" or \"smooth\")."
                              : "; it is small, so look for elements started overlapping or far too close.");

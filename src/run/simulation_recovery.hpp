@@ -31,9 +31,9 @@ inline void check_checkpoint_run_data(const io::CheckpointData& c, const Scene& 
   const StageSpec& stage = scene.stages[c.stage_index];
   if (c.step < 0) refuse("/run@step = " + std::to_string(c.step) + " is not a step (step >= 0)");
   if (c.stage_start < 0 || c.step < c.stage_start || c.step - c.stage_start >= stage.steps)
-    refuse("/run@step = " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) + " (\"" +
-           stage.name + "\", " + std::to_string(stage.steps) + " steps) starting at /run@stage_start = " +
-           std::to_string(c.stage_start));
+    refuse("/run@step = " + std::to_string(c.step) + " does not lie in stage " + std::to_string(c.stage_index) +
+           " (\"" + stage.name + "\", " + std::to_string(stage.steps) +
+           " steps) starting at /run@stage_start = " + std::to_string(c.stage_start));
   if (!(std::isfinite(c.dt) && c.dt > 0)) refuse("/run@dt_ps = " + num(c.dt) + " is not a positive finite time step");
   // (not compared with the scene's own choice: the run goes on with the step it was made with)
   const double dtc = critical_time_step(host, scene);
@@ -101,16 +101,19 @@ inline void check_checkpoint_run_data(const io::CheckpointData& c, const Scene& 
       if (!r.contains(f) || !r[f].is_string()) refuse(where + " has no text field '" + f + "'");
     for (const char* f : {"first_step", "steps"})
       if (!r.contains(f) || !r[f].is_number_integer()) refuse(where + " has no integer field '" + f + "'");
-    if (!r.contains("start_time_ps") || !r["start_time_ps"].is_number() || !std::isfinite(r["start_time_ps"].get<double>()))
+    if (!r.contains("start_time_ps") || !r["start_time_ps"].is_number() ||
+        !std::isfinite(r["start_time_ps"].get<double>()))
       refuse(where + " has no finite field 'start_time_ps'");
     const StageSpec& st = scene.stages[k];
     if (r["name"] != st.name || r["method"] != name_of(st.method))
       refuse(where + " records stage \"" + r["name"].get<std::string>() + "\" (" + r["method"].get<std::string>() +
-             "), but stage " + std::to_string(k) + " of this scene is \"" + st.name + "\" (" + name_of(st.method) + ")");
+             "), but stage " + std::to_string(k) + " of this scene is \"" + st.name + "\" (" + name_of(st.method) +
+             ")");
     const long first = r["first_step"].get<long>(), steps = r["steps"].get<long>();
     if (first < end || first > c.stage_start)
       refuse(where + ".first_step = " + std::to_string(first) + " is not in [" + std::to_string(end) +
-             ", /run@stage_start = " + std::to_string(c.stage_start) + "] (after the previous stage, before the checkpoint's)");
+             ", /run@stage_start = " + std::to_string(c.stage_start) +
+             "] (after the previous stage, before the checkpoint's)");
     if (steps < 0 || steps > c.stage_start - first)
       refuse(where + ".steps = " + std::to_string(steps) + " is not in [0, " + std::to_string(c.stage_start - first) +
              "] (the stage ends by /run@stage_start = " + std::to_string(c.stage_start) + ")");
@@ -138,7 +141,8 @@ auto Simulation<ExecSpace>::clock_from(const io::CheckpointData& c, const std::s
   auto value = [&](const char* name) {
     for (const auto& [n, v] : c.integrator)
       if (n == name) return v;
-    throw io::CheckpointError(file, std::string("lacks the integrator value '") + name + "' (written by another build?)");
+    throw io::CheckpointError(file,
+                              std::string("lacks the integrator value '") + name + "' (written by another build?)");
   };
   k.last_move_dt = value("last_move_dt");
   k.pending_close = value("pending_close") != 0;
@@ -252,7 +256,8 @@ auto Simulation<ExecSpace>::register_state() -> void {
   // the step an element tripped the stability guard at: a checkpoint holds
   // only states that passed the stability check, and any trip fails it
   registry_.add("integrator.guard_tripped", guard_.tripped,
-                {Rule::integers_in(-1, -1, "-1 (never tripped: a checkpoint holds only states that passed the stability check)")});
+                {Rule::integers_in(
+                    -1, -1, "-1 (never tripped: a checkpoint holds only states that passed the stability check)")});
   for (const auto& st : stages_) st->checkpoint_views(registry_);
 }
 
@@ -271,15 +276,18 @@ auto Simulation<ExecSpace>::checkpoint_of(typename Registry::Copy c, const Clock
 }
 
 template <class ExecSpace>
-auto Simulation<ExecSpace>::restore_from(const io::CheckpointData& c, typename Registry::Copy from, const Clock& k, const std::string& file) -> void {
+auto Simulation<ExecSpace>::restore_from(const io::CheckpointData& c, typename Registry::Copy from, const Clock& k,
+                                         const std::string& file) -> void {
   step_ = k.step;
   time_ = step_ * dt_;
   restoring_ = true;
   if (k.stage_index >= 0) begin_stage(scene_.stages.at(k.stage_index));
   restoring_ = false;
   protocol_.set_stage_start(k.stage_start);
-  if (from == Registry::Copy::Live) registry_.load(c.arrays, file);
-  else registry_.restore(from);
+  if (from == Registry::Copy::Live)
+    registry_.load(c.arrays, file);
+  else
+    registry_.restore(from);
   last_move_dt_ = k.last_move_dt;
   velocity_verlet_.set_pending(k.pending_close);
   fire_.controller().set_state(k.fire);
@@ -303,8 +311,10 @@ template <class ExecSpace>
 auto Simulation<ExecSpace>::after_effect(const std::string& effect) -> void {
   if (fault_.armed() && fault_.step == step_ && fault_.effect == effect) {
     const double nan = std::nan("");
-    if (fault_.effect == "integration") Kokkos::deep_copy(Kokkos::subview(s_.x, fault_.element, 0), nan);
-    else Kokkos::deep_copy(Kokkos::subview(s_.force, fault_.element, 0), nan);
+    if (fault_.effect == "integration")
+      Kokkos::deep_copy(Kokkos::subview(s_.x, fault_.element, 0), nan);
+    else
+      Kokkos::deep_copy(Kokkos::subview(s_.force, fault_.element, 0), nan);
   }
   if (probe_) probe_(effect);
 }

@@ -86,12 +86,17 @@ class StateRegistry {
       const View& src = pick(c);
       auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), src);
       const std::size_t n0 = src.extent(0), n1 = View::rank == 2 ? src.extent(1) : 1;
-      if (a.is_integer) a.integer.resize(n0 * n1); else a.real.resize(n0 * n1);
+      if (a.is_integer)
+        a.integer.resize(n0 * n1);
+      else
+        a.real.resize(n0 * n1);
       for (std::size_t i = 0; i < n0; ++i)
         for (std::size_t c1 = 0; c1 < n1; ++c1) {
           const T v = element(h, i, c1);
-          if (a.is_integer) a.integer[i * n1 + c1] = static_cast<std::int64_t>(v);
-          else a.real[i * n1 + c1] = static_cast<double>(v);
+          if (a.is_integer)
+            a.integer[i * n1 + c1] = static_cast<std::int64_t>(v);
+          else
+            a.real[i * n1 + c1] = static_cast<double>(v);
         }
       return a;
     };
@@ -100,7 +105,8 @@ class StateRegistry {
       const std::size_t n0 = view.extent(0), n1 = View::rank == 2 ? view.extent(1) : 1;
       for (std::size_t i = 0; i < n0; ++i)
         for (std::size_t c1 = 0; c1 < n1; ++c1)
-          element(h, i, c1) = a.is_integer ? static_cast<T>(a.integer[i * n1 + c1]) : static_cast<T>(a.real[i * n1 + c1]);
+          element(h, i, c1) =
+              a.is_integer ? static_cast<T>(a.integer[i * n1 + c1]) : static_cast<T>(a.real[i * n1 + c1]);
       Kokkos::deep_copy(view, h);
     };
     entries_.push_back(std::move(e));
@@ -128,19 +134,23 @@ class StateRegistry {
       bool known = false;
       for (const auto& e : entries_) known = known || e.name == a.name;
       if (!known)
-        throw io::CheckpointError(file, "holds state '" + a.name + "' that this run does not have (written by another build, "
-                                        "bond formulation or effect set?); this run has: " + joined());
+        throw io::CheckpointError(file, "holds state '" + a.name +
+                                            "' that this run does not have (written by another build, "
+                                            "bond formulation or effect set?); this run has: " +
+                                            joined());
     }
     for (const auto& e : entries_) {
       const io::CheckpointArray* a = nullptr;
       for (const auto& x : arrays)
         if (x.name == e.name) a = &x;
       if (!a)
-        throw io::CheckpointError(file, "lacks state '" + e.name + "' (written by another build, bond formulation or effect set?)");
+        throw io::CheckpointError(
+            file, "lacks state '" + e.name + "' (written by another build, bond formulation or effect set?)");
       if (a->shape != e.shape || a->is_integer != e.is_integer)
-        throw io::CheckpointError(file, "state '" + e.name + "' has shape " + shape_text(a->shape) + (a->is_integer ? " (integer)" : "") +
-                                        ", this run needs " + shape_text(e.shape) + (e.is_integer ? " (integer)" : "") +
-                                        " (another scene or build?)");
+        throw io::CheckpointError(file, "state '" + e.name + "' has shape " + shape_text(a->shape) +
+                                            (a->is_integer ? " (integer)" : "") + ", this run needs " +
+                                            shape_text(e.shape) + (e.is_integer ? " (integer)" : "") +
+                                            " (another scene or build?)");
       check_values(e, *a, file);
     }
     for (const auto& e : entries_)

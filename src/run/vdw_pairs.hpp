@@ -78,7 +78,8 @@ inline double vdw_taper_width(const Scene& sc, const TubeParams& p) {
   if (!(w < p.cutoff - p.L0))
     throw SceneError(sc.source, "vdw.taper_width",
                      "must be below cutoff - L0 = " + std::to_string(p.cutoff - p.L0) +
-                         " A for this tube (the taper has to start outside the vdW well), got " + std::to_string(w) + " A");
+                         " A for this tube (the taper has to start outside the vdW well), got " + std::to_string(w) +
+                         " A");
   return w;
 }
 

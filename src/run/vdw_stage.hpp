@@ -27,15 +27,15 @@ class VdwStage final : public ForceStage<ExecSpace> {
   std::vector<std::pair<std::string, double>> energies() const override { return {{"vdw", pairs_->energy()}}; }
   void check() const override { pairs_->check(); }
   void record(nlohmann::json& rec) const override {
-    rec["neighbor_list"] = {{"builds", nlist_.builds()}, {"pairs", nlist_.pairs()}, {"memory_bytes", nlist_.memory_bytes()}};
+    rec["neighbor_list"] = {
+        {"builds", nlist_.builds()}, {"pairs", nlist_.pairs()}, {"memory_bytes", nlist_.memory_bytes()}};
   }
   // The candidate set and the rebuild schedule depend on where the list was
   // last built, so a restart rebuilds it at those positions (then puts the
   // current ones back): the continuation sees exactly the same list.
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
     r.add("vdw.neighbor_list.build_positions", nlist_.build_positions(), {ValueRule::finite()});
-    r.add("vdw.neighbor_list.builds", build_count_,
-          {ValueRule::integers_from(0, "a build count")});
+    r.add("vdw.neighbor_list.builds", build_count_, {ValueRule::integers_from(0, "a build count")});
   }
   void after_restore(const SystemState<ExecSpace>& s) override {
     nlist_.set_build_count(0);  // never built yet: the next step builds it
@@ -53,7 +53,8 @@ class VdwStage final : public ForceStage<ExecSpace> {
  private:
   std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach
   NeighborList<ExecSpace> nlist_;
-  Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count", 1};  // mirrors nlist_.builds(), for checkpoints
+  Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count",
+                                                      1};  // mirrors nlist_.builds(), for checkpoints
 };
 
 }  // namespace cntdem

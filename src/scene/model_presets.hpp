@@ -14,10 +14,10 @@ namespace cntdem {
 
 struct ModelPreset {
   const char* name;
-  VdwRule vdw_rule;        // [vdw] rule
-  VdwEnergy vdw_energy;    // [vdw] energy
-  VdwCutoff vdw_cutoff;    // [vdw] cutoff
-  double time_safety;      // [time] safety: dt as a fraction of the critical step
+  VdwRule vdw_rule;      // [vdw] rule
+  VdwEnergy vdw_energy;  // [vdw] energy
+  VdwCutoff vdw_cutoff;  // [vdw] cutoff
+  double time_safety;    // [time] safety: dt as a fraction of the critical step
 };
 
 inline const std::vector<ModelPreset>& model_presets() {

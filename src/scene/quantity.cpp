@@ -79,7 +79,8 @@ double parse_quantity(const std::string& text, Dimension d) {
   const std::string expect = std::string("a ") + dimension_name(d) + " like \"" +
                              (d == Dimension::Length ? "25.4 A" : "1.0 " + std::string(table(d)[0].first)) +
                              "\" (units: " + allowed_units(d) + ")";
-  if (end == begin || !std::isfinite(value)) throw std::invalid_argument("expected " + expect + ", got \"" + text + "\"");
+  if (end == begin || !std::isfinite(value))
+    throw std::invalid_argument("expected " + expect + ", got \"" + text + "\"");
   if (unit.empty()) throw std::invalid_argument("missing unit: expected " + expect + ", got \"" + text + "\"");
   for (const auto& [name, factor] : table(d))
     if (unit == name) return value * factor;

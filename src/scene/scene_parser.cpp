@@ -45,10 +45,10 @@ std::string join(const std::vector<std::string>& v) {
 constexpr double kMaxCoordinate = 1e7;  // A (1 mm)
 double max_action_magnitude(Dimension d) {
   switch (d) {
-    case Dimension::Velocity: return 1e5;          // A/ps (1e7 m/s)
-    case Dimension::AngularVelocity: return 1e3;   // rad/ps
-    case Dimension::Force: return 1e5;             // eV/A
-    case Dimension::Moment: return 1e7;            // eV
+    case Dimension::Velocity: return 1e5;         // A/ps (1e7 m/s)
+    case Dimension::AngularVelocity: return 1e3;  // rad/ps
+    case Dimension::Force: return 1e5;            // eV/A
+    case Dimension::Moment: return 1e7;           // eV
     default: return 1e12;
   }
 }
@@ -138,8 +138,8 @@ class Reader {
     if (!n) return def;
     const double v = quantity_of(n, key, d);
     if (!(v >= lo && v <= hi))
-      fail(key, "must be in [" + fmt(lo) + " " + unit + ", " + fmt(hi) + " " + unit + "] (internal units), got " + fmt(v) +
-                    " " + unit);
+      fail(key, "must be in [" + fmt(lo) + " " + unit + ", " + fmt(hi) + " " + unit + "] (internal units), got " +
+                    fmt(v) + " " + unit);
     return v;
   }
 
@@ -147,7 +147,8 @@ class Reader {
     const toml::node* n = get(key);
     if (!n) return def;
     const toml::array* a = n->as_array();
-    if (!a || a->size() != 3) fail(key, std::string("expected 3 ") + dimension_name(d) + "s like [\"0 A\", \"0 A\", \"0 A\"]");
+    if (!a || a->size() != 3)
+      fail(key, std::string("expected 3 ") + dimension_name(d) + "s like [\"0 A\", \"0 A\", \"0 A\"]");
     Vector3 out;
     for (int c = 0; c < 3; ++c) out[c] = quantity_of(a->get(c), key + "[" + std::to_string(c) + "]", d);
     return out;
@@ -247,7 +248,6 @@ class Reader {
   std::set<std::string> seen_;
 };
 
-
 // The tube type: a preset, or wall chiralities with cells per element.
 // `default_preset` applies when neither 'preset' nor 'walls' is given.
 void read_tube_type(Reader& r, TubeSpec& t, const std::string& default_preset = "") {
@@ -288,11 +288,11 @@ void read_tubes(Reader& root, Scene& sc) {
     t.center = r.vector_quantity("center", Dimension::Length, {0, 0, 0});
     for (int c = 0; c < 3; ++c)
       if (!(std::fabs(t.center[c]) <= kMaxCoordinate))
-        r.fail("center", "each component must be within +-" + fmt(kMaxCoordinate / 1e7) + " mm (+-" + fmt(kMaxCoordinate) +
-                             " A), got " + fmt(t.center[c]) + " A");
+        r.fail("center", "each component must be within +-" + fmt(kMaxCoordinate / 1e7) + " mm (+-" +
+                             fmt(kMaxCoordinate) + " A), got " + fmt(t.center[c]) + " A");
     t.direction = r.vector_number("direction", {1, 0, 0});
-    const double dn = std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] +
-                                t.direction[2] * t.direction[2]);
+    const double dn =
+        std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] + t.direction[2] * t.direction[2]);
     if (!(dn > 1e-12) || !std::isfinite(dn)) r.fail("direction", "must be a nonzero finite vector");
     for (double& c : t.direction) c /= dn;
     r.finish();
@@ -323,7 +323,8 @@ void read_groups(Reader& root, Scene& sc) {
     if (lo < 0) lo += n;
     if (hi < 0) hi += n;
     if (lo < 0 || hi >= n || lo > hi)
-      r.fail("elements", "indices must resolve to 0 <= first <= last < " + std::to_string(n) + " for tube \"" + tube + "\"");
+      r.fail("elements",
+             "indices must resolve to 0 <= first <= last < " + std::to_string(n) + " for tube \"" + tube + "\"");
     g.first = static_cast<int>(lo);
     g.last = static_cast<int>(hi);
     r.finish();
@@ -343,7 +344,8 @@ ActionSpec read_action(Reader& r, const Scene& sc) {
     if (a.tube < 0) r.fail("tube", "no tube named \"" + tube + "\"");
     a.overlap = r.quantity("overlap", Dimension::Length, 0, 0, 1e9, "A");
     a.layer_gap = r.quantity("layer_gap", Dimension::Length, 0, 1e-3, 1e4, "A");
-    if (!r.has("layer_gap")) r.fail("layer_gap", "is required (centre distance of the overlapping ends, e.g. \"2.4 nm\")");
+    if (!r.has("layer_gap"))
+      r.fail("layer_gap", "is required (centre distance of the overlapping ends, e.g. \"2.4 nm\")");
   } else {
     a.group = r.required_str("group");
     if (!sc.group(a.group)) r.fail("group", "no group named \"" + a.group + "\"");
@@ -439,7 +441,8 @@ void read_vdw_accuracy(Reader& r, Scene& sc) {
   sc.vdw.rule = r.choice(*e.key("rule"), sc.vdw.rule);
   sc.vdw.energy = r.choice(*e.key("energy"), sc.vdw.energy);
   sc.vdw.cutoff = r.choice(*e.key("cutoff"), sc.vdw.cutoff);
-  if (r.has("taper_width") && sc.vdw.cutoff != VdwCutoff::Tapered) r.fail("taper_width", "given but cutoff is not \"tapered\"");
+  if (r.has("taper_width") && sc.vdw.cutoff != VdwCutoff::Tapered)
+    r.fail("taper_width", "given but cutoff is not \"tapered\"");
   // upper end checked against the tube when the model is built (below cutoff - L0)
   sc.vdw.taper_width = r.value(*e.key("taper_width"), 0);
 }
@@ -469,8 +472,9 @@ void read_model(Reader& root, Scene& sc) {
 void read_precision(Reader& r, Scene& sc) {
   const toml::node* n = r.get("forces");
   if (n && n->is_string() && *n->value<std::string>() == "single")
-    r.fail("forces", "\"single\" is not offered (float positions cannot resolve one step's motion, ~1e-5 A, at "
-                     "coordinates of ~100 A); allowed: double, mixed (force laws in float, state and sums in double)");
+    r.fail("forces",
+           "\"single\" is not offered (float positions cannot resolve one step's motion, ~1e-5 A, at "
+           "coordinates of ~100 A); allowed: double, mixed (force laws in float, state and sums in double)");
   sc.precision.forces = r.choice<ForcePrecision>("forces", ForcePrecision::Double);
   r.finish();
 }
@@ -480,14 +484,16 @@ void read_precision(Reader& r, Scene& sc) {
 void read_box(Reader& root, Scene& sc) {
   const toml::table* t = root.table("box");
   if (!t) return;
-  if (sc.generator.type != GeneratorType::None) root.fail("box", "the generator sets the box: give [box] or [generator], not both");
+  if (sc.generator.type != GeneratorType::None)
+    root.fail("box", "the generator sets the box: give [box] or [generator], not both");
   Reader r(*t, root.file(), "box");
   BoxSpec& b = sc.box;
   b.given = true;
   const bool corners = r.has("lo") || r.has("hi");
   if (corners == r.has("size")) r.fail("size", "give either 'lo' and 'hi', or 'size' (and optionally 'center')");
   if (corners) {
-    if (!r.has("lo") || !r.has("hi")) r.fail(r.has("lo") ? "hi" : "lo", "is required with '" + std::string(r.has("lo") ? "lo" : "hi") + "'");
+    if (!r.has("lo") || !r.has("hi"))
+      r.fail(r.has("lo") ? "hi" : "lo", "is required with '" + std::string(r.has("lo") ? "lo" : "hi") + "'");
     if (r.has("center")) r.fail("center", "goes with 'size', not with 'lo' and 'hi'");
     b.lo = r.vector_quantity("lo", Dimension::Length, {0, 0, 0});
     b.hi = r.vector_quantity("hi", Dimension::Length, {0, 0, 0});
@@ -582,9 +588,10 @@ void check_override_text(const std::string& spec, const std::string& source) {
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const auto c = static_cast<unsigned char>(spec[k]);
     if (c < 0x20 || c == 0x7f)
-      throw SceneError(source, "--set " + one_line(spec),
-                       "contains " + control_name(c) + " at character " + std::to_string(k + 1) +
-                           "; an override is one line, key=value with a single value (give several --set for several keys)");
+      throw SceneError(
+          source, "--set " + one_line(spec),
+          "contains " + control_name(c) + " at character " + std::to_string(k + 1) +
+              "; an override is one line, key=value with a single value (give several --set for several keys)");
   }
   if (!valid_utf8(spec)) {
     std::string shown = spec;
@@ -598,7 +605,8 @@ void apply_override(toml::table& doc, const std::string& spec, const std::string
   check_override_text(spec, source);
   const std::string where = "--set " + spec;
   const auto eq = spec.find('=');
-  if (eq == std::string::npos) throw SceneError(source, where, "expected section.key=value, e.g. generator.elements=100000");
+  if (eq == std::string::npos)
+    throw SceneError(source, where, "expected section.key=value, e.g. generator.elements=100000");
   const std::string path = trim(spec.substr(0, eq));
   const std::string text = trim(spec.substr(eq + 1));
   std::vector<std::string> parts;
@@ -618,7 +626,8 @@ void apply_override(toml::table& doc, const std::string& spec, const std::string
   }
   // the value text must be one value, not a document that adds keys of its own
   if (holder.size() != 1 || !holder.get("v"))
-    throw SceneError(source, where, "the value must be a single TOML value (42, true, \"5 A\", [1, 2]), not several keys");
+    throw SceneError(source, where,
+                     "the value must be a single TOML value (42, true, \"5 A\", [1, 2]), not several keys");
   toml::table* t = &doc;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     std::string key = parts[k];
@@ -663,8 +672,9 @@ void check_scene_name(const std::string& file, const std::string& name) {
     ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.');
   if (!ok)
     throw SceneError(file, "scene.name",
-                     "\"" + name + "\" cannot name the output folder: use 1-128 letters, digits, '-', '_' or '.', "
-                     "not starting with '.'");
+                     "\"" + name +
+                         "\" cannot name the output folder: use 1-128 letters, digits, '-', '_' or '.', "
+                         "not starting with '.'");
 }
 
 // The vdW model of a tube type must have its well inside the cutoff, and a
@@ -675,19 +685,21 @@ void check_scene_name(const std::string& file, const std::string& name) {
 // into it (r < g0/2). Checked here, before any run, so that the message names
 // the tube's key rather than vdw.taper_width, which the user may never have
 // written.
-void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& base,
-                     const std::string& key) {
+void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& base, const std::string& key) {
   const double gap = p.L0 - 2.0 * p.tube_radius;  // equilibrium wall gap, ~3.58 A for every tube
   const double ratio = p.cutoff / p.tube_radius;  // 2R / r (5 for wall sets)
   std::string outer = "the tube";
   if (!p.walls.empty())
     outer = "the outer wall (" + std::to_string(p.walls.back().n) + "," + std::to_string(p.walls.back().m) + ")";
-  const std::string geometry = outer + " has radius r = " + fmt(p.tube_radius) + " A, so the vdW cutoff is 2R = " +
-                               fmt(p.cutoff) + " A and the equilibrium centre distance L0 = " + fmt(p.L0) + " A";
+  const std::string geometry = outer + " has radius r = " + fmt(p.tube_radius) +
+                               " A, so the vdW cutoff is 2R = " + fmt(p.cutoff) +
+                               " A and the equilibrium centre distance L0 = " + fmt(p.L0) + " A";
   if (!(p.L0 < p.cutoff))
     throw SceneError(sc.source, key,
-                     geometry + ": the vdW well lies beyond the cutoff, so these tubes could only repel; with the "
-                     "\"vdw\" effect the outer wall needs r > " + fmt(gap / (ratio - 2.0)) +
+                     geometry +
+                         ": the vdW well lies beyond the cutoff, so these tubes could only repel; with the "
+                         "\"vdw\" effect the outer wall needs r > " +
+                         fmt(gap / (ratio - 2.0)) +
                          " A (e.g. (2,2), (4,0) or wider), or leave \"vdw\" out of scene.effects");
   if (sc.vdw.cutoff != VdwCutoff::Tapered) return;
   const double room = p.cutoff - p.L0;  // the taper has to fit between the well and the cutoff
@@ -700,10 +712,13 @@ void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& ba
   const bool given = sc.vdw.taper_width > 0;
   const double r_min = given ? (gap + width) / (ratio - 2.0) : gap / (0.8 * ratio - 2.0);
   throw SceneError(sc.source, key,
-                   geometry + ": the tapered vdW cutoff (vdw.cutoff = \"tapered\", the \"recommended\" model's default) "
-                   "needs its taper, " + fmt(width) + " A" + (given ? "" : " by default (20% of the cutoff)") +
-                       ", to fit between L0 and the cutoff, which are only " + fmt(room) + " A apart; use an outer wall with r > " +
-                       fmt(r_min) + " A" + (given ? "" : " (e.g. (3,3), (5,0) or wider)") + ", " +
+                   geometry +
+                       ": the tapered vdW cutoff (vdw.cutoff = \"tapered\", the \"recommended\" model's default) "
+                       "needs its taper, " +
+                       fmt(width) + " A" + (given ? "" : " by default (20% of the cutoff)") +
+                       ", to fit between L0 and the cutoff, which are only " + fmt(room) +
+                       " A apart; use an outer wall with r > " + fmt(r_min) + " A" +
+                       (given ? "" : " (e.g. (3,3), (5,0) or wider)") + ", " +
                        (room > 0.1 ? "vdw.taper_width below " + fmt(room) + " A, " : "") + "or vdw.cutoff = \"hard\"");
 }
 
@@ -720,7 +735,8 @@ void check_vdw_reach(const Scene& sc, const TubeParams& p, const std::string& ba
 // lets a scene through, as for the critical step.
 void check_element_coarseness(const Scene& sc, const TubeParams& p, const TubeSpec& t, const std::string& base) {
   if (!sc.has("bonds") || sc.time.allow_above_critical) return;
-  const double t_sr = std::sqrt(p.inertia / (p.ks * p.area * p.spacing * p.spacing)) * constants::ps_per_sqrt_amu_A2_per_eV;
+  const double t_sr =
+      std::sqrt(p.inertia / (p.ks * p.area * p.spacing * p.spacing)) * constants::ps_per_sqrt_amu_A2_per_eV;
   // the step the run takes (src/run/simulation.hpp choose_time_step)
   double damping = 1.0;
   if (sc.has("local_damping")) {
@@ -733,20 +749,24 @@ void check_element_coarseness(const Scene& sc, const TubeParams& p, const TubeSp
   const double limit = 0.95 * 2.0 * t_sr / damping;
   if (dt <= limit) return;
   const std::string mode = "the element spacing T = " + fmt(p.spacing) + " A is " + fmt(p.spacing / p.radius) +
-                           " x the element radius R = " + fmt(p.radius) + " A, so a shear of the bond turns the elements "
-                           "fast (sqrt(I/(k_s A T^2)) = " + fmt(t_sr * 1e3) + " fs): the integration is stable only for dt below " +
-                           fmt(limit * 1e3) + " fs" + (damping > 1 ? " (with local damping)" : "") +
+                           " x the element radius R = " + fmt(p.radius) +
+                           " A, so a shear of the bond turns the elements "
+                           "fast (sqrt(I/(k_s A T^2)) = " +
+                           fmt(t_sr * 1e3) + " fs): the integration is stable only for dt below " + fmt(limit * 1e3) +
+                           " fs" + (damping > 1 ? " (with local damping)" : "") +
                            ", which the critical step does not see; dt = " + fmt(dt * 1e3) + " fs";
   if (given)
-    throw SceneError(sc.source, "time.dt",
-                     "for " + base + ", " + mode + " would blow up within steps; use dt <= " + fmt(std::floor(limit * 1e4) / 10) +
-                         " fs (this limit does not depend on the cells per element), or set allow_above_critical = true");
+    throw SceneError(
+        sc.source, "time.dt",
+        "for " + base + ", " + mode + " would blow up within steps; use dt <= " + fmt(std::floor(limit * 1e4) / 10) +
+            " fs (this limit does not depend on the cells per element), or set allow_above_critical = true");
   const int max_cells = static_cast<int>(std::floor(t.cells_per_element * limit / dt));
-  throw SceneError(sc.source, base + ".cells_per_element",
-                   std::to_string(t.cells_per_element) + " cells per element: " + mode + " (" + fmt(sc.time.safety) +
-                       " x the critical step) would blow up within steps; use at most " + std::to_string(std::max(1, max_cells)) +
-                       " cells per element, time.safety <= " + fmt(std::floor(1000.0 * sc.time.safety * limit / dt) / 1000.0) +
-                       ", or time.allow_above_critical = true");
+  throw SceneError(
+      sc.source, base + ".cells_per_element",
+      std::to_string(t.cells_per_element) + " cells per element: " + mode + " (" + fmt(sc.time.safety) +
+          " x the critical step) would blow up within steps; use at most " + std::to_string(std::max(1, max_cells)) +
+          " cells per element, time.safety <= " + fmt(std::floor(1000.0 * sc.time.safety * limit / dt) / 1000.0) +
+          ", or time.allow_above_critical = true");
 }
 
 // Every tube must come out physical: a known preset or a consistent wall set,
@@ -768,26 +788,34 @@ std::vector<double> check_tube_parameters(const Scene& sc) {
     } catch (const std::invalid_argument& e) {
       throw SceneError(sc.source, key, e.what());
     }
-    const std::pair<const char*, double> derived[] = {
-        {"element mass (amu)", p.mass},           {"element radius R (A)", p.radius},
-        {"moment of inertia (amu A^2)", p.inertia}, {"bond length T (A)", p.spacing},
-        {"bond radius (A)", p.bond_radius},       {"k_n (eV/A^4)", p.kn},
-        {"k_s (eV/A^4)", p.ks},                   {"bond area (A^2)", p.area},
-        {"bond bending inertia (A^4)", p.bend_inertia}, {"bond polar inertia (A^4)", p.polar_inertia},
-        {"tube radius r (A)", p.tube_radius},     {"vdW well depth eps' (eV)", p.eps_prime},
-        {"vdW constant A", p.A},                  {"vdW constant B", p.B},
-        {"critical time step (ps)", p.dt_critical}};
+    const std::pair<const char*, double> derived[] = {{"element mass (amu)", p.mass},
+                                                      {"element radius R (A)", p.radius},
+                                                      {"moment of inertia (amu A^2)", p.inertia},
+                                                      {"bond length T (A)", p.spacing},
+                                                      {"bond radius (A)", p.bond_radius},
+                                                      {"k_n (eV/A^4)", p.kn},
+                                                      {"k_s (eV/A^4)", p.ks},
+                                                      {"bond area (A^2)", p.area},
+                                                      {"bond bending inertia (A^4)", p.bend_inertia},
+                                                      {"bond polar inertia (A^4)", p.polar_inertia},
+                                                      {"tube radius r (A)", p.tube_radius},
+                                                      {"vdW well depth eps' (eV)", p.eps_prime},
+                                                      {"vdW constant A", p.A},
+                                                      {"vdW constant B", p.B},
+                                                      {"critical time step (ps)", p.dt_critical}};
     for (const auto& [what, v] : derived)
       if (!(v > 0 && std::isfinite(v)))
-        throw SceneError(sc.source, key, std::string("gives a tube whose ") + what + " is " + fmt(v) +
-                                             "; it must be positive and finite");
+        throw SceneError(
+            sc.source, key,
+            std::string("gives a tube whose ") + what + " is " + fmt(v) + "; it must be positive and finite");
     if (sc.has("vdw")) check_vdw_reach(sc, p, base, key);
     check_element_coarseness(sc, p, t, base);
     spacing.push_back(p.spacing);
     total += t.elements;
   }
   if (total > 200000000L)
-    throw SceneError(sc.source, "tube", "the tubes have " + std::to_string(total) + " elements in all; at most 2e8 are supported");
+    throw SceneError(sc.source, "tube",
+                     "the tubes have " + std::to_string(total) + " elements in all; at most 2e8 are supported");
   return spacing;
 }
 
@@ -809,9 +837,10 @@ void check_coincident_tubes(const Scene& sc, const std::vector<double>& spacing)
       for (int c = 0; c < 3; ++c) off2 += (d[c] - along * u[c]) * (d[c] - along * u[c]);
       const double half_a = 0.5 * (ta.elements - 1) * spacing[a], half_b = 0.5 * (tb.elements - 1) * spacing[b];
       if (off2 < 1e-6 && std::fabs(along) <= half_a + half_b)
-        throw SceneError(sc.source, "tube[" + std::to_string(b) + "].center",
-                         "tube \"" + tb.name + "\" lies on the axis of tube \"" + ta.name +
-                             "\" and overlaps it: their elements would sit inside each other; move it sideways or along the axis");
+        throw SceneError(
+            sc.source, "tube[" + std::to_string(b) + "].center",
+            "tube \"" + tb.name + "\" lies on the axis of tube \"" + ta.name +
+                "\" and overlaps it: their elements would sit inside each other; move it sideways or along the axis");
     }
 }
 
@@ -853,9 +882,10 @@ void check_kinematic_conflicts(const Scene& sc) {
         if (o.tube != d.tube || !shared || o.last < d.first || d.last < o.first) continue;
         throw SceneError(sc.source, "stage[" + std::to_string(k) + "].action[" + std::to_string(i) + "]",
                          std::string(name_of(a.type)) + " drives the " + dof_names(shared) + " of elements " +
-                             std::to_string(std::max(o.first, d.first)) + ".." + std::to_string(std::min(o.last, d.last)) +
-                             " of tube \"" + sc.tubes[d.tube].name + "\", which stage[" + std::to_string(k) + "].action[" +
-                             std::to_string(o.action) + "] (" + name_of(o.type) +
+                             std::to_string(std::max(o.first, d.first)) + ".." +
+                             std::to_string(std::min(o.last, d.last)) + " of tube \"" + sc.tubes[d.tube].name +
+                             "\", which stage[" + std::to_string(k) + "].action[" + std::to_string(o.action) + "] (" +
+                             name_of(o.type) +
                              ") already drives; give each degree of freedom at most one constraint per stage");
       }
       drives.push_back(d);
@@ -901,8 +931,9 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     try {
       (void)toml::parse(sc.text, source);
     } catch (const toml::parse_error& e) {
-      throw SceneError(source, "--set", "the scene with the overrides does not read back as TOML (" +
-                                            std::string(e.description()) + "); give values as valid UTF-8 text");
+      throw SceneError(source, "--set",
+                       "the scene with the overrides does not read back as TOML (" + std::string(e.description()) +
+                           "); give values as valid UTF-8 text");
     }
   }
   Reader root(doc, source, "");
@@ -912,7 +943,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     sc.name = r.str("name", "scene");
     sc.description = r.str("description", "");
     for (const auto& e : r.strings("effects")) {
-      if (!find_effect(e)) r.fail("effects", "unknown effect \"" + e + "\" (known: " + effect_names() + "; see cntdem effects)");
+      if (!find_effect(e))
+        r.fail("effects", "unknown effect \"" + e + "\" (known: " + effect_names() + "; see cntdem effects)");
       sc.effects.insert(e);
     }
     sc.analysis = r.choice<Analysis>("analysis", Analysis::None);
@@ -965,8 +997,10 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     const toml::table empty;
     Reader r(t ? *t : empty, source, e.section);
     for (const auto& k : e.keys) {
-      if (k.kind == KeySchema::Kind::Choice) p.choices[k.name] = r.choice(k, k.default_text);
-      else p.numbers[k.name] = r.value(k, k.default_value);
+      if (k.kind == KeySchema::Kind::Choice)
+        p.choices[k.name] = r.choice(k, k.default_text);
+      else
+        p.numbers[k.name] = r.value(k, k.default_value);
     }
     r.finish();
   }
@@ -1011,7 +1045,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   // host analyses and the bend drive measure unwrapped, named tubes
   if ((sc.box.any_periodic() || sc.generator.type != GeneratorType::None) && sc.analysis != Analysis::None)
     throw SceneError(source, "scene.analysis",
-                     "\"" + std::string(name_of(sc.analysis)) + "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");
+                     "\"" + std::string(name_of(sc.analysis)) +
+                         "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");
   if (sc.box.any_periodic())
     for (std::size_t k = 0; k < sc.stages.size(); ++k)
       for (std::size_t i = 0; i < sc.stages[k].actions.size(); ++i)
@@ -1023,14 +1058,15 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     for (std::size_t k = 1; k < sc.tubes.size(); ++k) {
       const TubeSpec& t = sc.tubes[k];
       // name the key in which this tube differs from the first
-      const char* what = t.preset != t0.preset ? (t.preset.empty() ? "walls" : "preset")
-                         : t.walls != t0.walls ? "walls"
+      const char* what = t.preset != t0.preset                         ? (t.preset.empty() ? "walls" : "preset")
+                         : t.walls != t0.walls                         ? "walls"
                          : t.cells_per_element != t0.cells_per_element ? "cells_per_element"
                                                                        : nullptr;
       if (what)
         throw SceneError(source, "tube[" + std::to_string(k) + "]." + what,
-                         "differs from tube[0] (\"" + t0.name + "\"): vdW between different tube types is not supported "
-                         "yet; with the \"vdw\" effect all tubes must share preset/walls/cells_per_element");
+                         "differs from tube[0] (\"" + t0.name +
+                             "\"): vdW between different tube types is not supported "
+                             "yet; with the \"vdw\" effect all tubes must share preset/walls/cells_per_element");
     }
   }
   return sc;
@@ -1051,12 +1087,15 @@ Scene load_scene_file(const std::string& path, const std::vector<std::string>& o
     if (!S_ISREG(st.st_mode))
       throw SceneError(path, "file",
                        std::string("is not a regular file (it is a ") +
-                           (S_ISFIFO(st.st_mode) ? "FIFO" : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "device"
-                            : S_ISSOCK(st.st_mode) ? "socket" : "special file") +
+                           (S_ISFIFO(st.st_mode)                         ? "FIFO"
+                            : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "device"
+                            : S_ISSOCK(st.st_mode)                       ? "socket"
+                                                                         : "special file") +
                            "); a scene file must be a regular file");
     if (static_cast<std::uintmax_t>(st.st_size) > kMaxSceneFileBytes)
-      throw SceneError(path, "file", "is " + std::to_string(static_cast<std::uintmax_t>(st.st_size)) +
-                                         " bytes; a scene file may be at most " + limit);
+      throw SceneError(path, "file",
+                       "is " + std::to_string(static_cast<std::uintmax_t>(st.st_size)) +
+                           " bytes; a scene file may be at most " + limit);
   };
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
@@ -1075,11 +1114,13 @@ Scene load_scene_file(const std::string& path, const std::vector<std::string>& o
     const int err = errno;
     throw SceneError(path, "file",
                      std::string("cannot open the scene file: ") +
-                         (err == EACCES ? "it is not readable (permission denied)" : "open failed") + " (" + os_reason(err) + ")");
+                         (err == EACCES ? "it is not readable (permission denied)" : "open failed") + " (" +
+                         os_reason(err) + ")");
   }
   std::string text;
   try {
-    if (::fstat(fd, &st) != 0) throw SceneError(path, "file", "cannot examine the opened file (" + os_reason(errno) + ")");
+    if (::fstat(fd, &st) != 0)
+      throw SceneError(path, "file", "cannot examine the opened file (" + os_reason(errno) + ")");
     check_kind(st);
     // read at most one byte over the limit: a file that grew is still refused
     char buf[65536];
@@ -1091,7 +1132,8 @@ Scene load_scene_file(const std::string& path, const std::vector<std::string>& o
       text.append(buf, static_cast<std::size_t>(got));
     }
     if (text.size() > kMaxSceneFileBytes)
-      throw SceneError(path, "file", "grew beyond " + limit + " while being read; a scene file may be at most " + limit);
+      throw SceneError(path, "file",
+                       "grew beyond " + limit + " while being read; a scene file may be at most " + limit);
   } catch (...) {
     ::close(fd);
     throw;

@@ -45,9 +45,9 @@ std::vector<std::string> names_of() {
   return out;
 }
 
-#define CNTDEM_NAMES(E, ...)                               \
-  template <>                                              \
-  struct Names<E> {                                        \
+#define CNTDEM_NAMES(E, ...)                                 \
+  template <>                                                \
+  struct Names<E> {                                          \
     static constexpr NamedValue<E> values[] = {__VA_ARGS__}; \
   }
 
@@ -121,8 +121,8 @@ struct ActionTypeInfo {
 inline constexpr ActionTypeInfo kActionTypes[] = {
     {ActionType::Fix, ActionTypeInfo::Target::Group, false, Dimension::Length, "", false, kDofAll, false, true,
      "hold the group's DOFs (dofs = all | translation | rotation) at zero velocity"},
-    {ActionType::Velocity, ActionTypeInfo::Target::Group, true, Dimension::Velocity, "A/ps", false, kDofTranslation, true,
-     false, "prescribe the group's translational velocity"},
+    {ActionType::Velocity, ActionTypeInfo::Target::Group, true, Dimension::Velocity, "A/ps", false, kDofTranslation,
+     true, false, "prescribe the group's translational velocity"},
     {ActionType::AngularVelocity, ActionTypeInfo::Target::Group, true, Dimension::AngularVelocity, "rad/ps", false,
      kDofRotation, true, false, "prescribe the group's angular velocity"},
     {ActionType::Force, ActionTypeInfo::Target::Group, true, Dimension::Force, "eV/A", true, 0, true, true,

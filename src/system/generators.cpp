@@ -264,17 +264,19 @@ void generate_film(const Scene& sc, const TubeParams& p, HostSystem& s) {
   const long tubes = std::lround(static_cast<double>(g.elements) / nt);
   const long per_layer = tubes / layers, extra = tubes % layers;
   if (per_layer < 1)
-    fail(sc, "elements", std::to_string(g.elements) + " elements make " + std::to_string(tubes) + " tubes of " +
-                             std::to_string(nt) + ", fewer than generator.layers = " + std::to_string(layers));
+    fail(sc, "elements",
+         std::to_string(g.elements) + " elements make " + std::to_string(tubes) + " tubes of " + std::to_string(nt) +
+             ", fewer than generator.layers = " + std::to_string(layers));
   // each tube covers a strip of width L0 and length nt T
   const double side = std::sqrt(static_cast<double>(tubes) / layers * nt * T * L0 / g.coverage);
   const double length = (nt - 1) * T;
   // a tube and its own periodic image stay L0 apart when side >= length + L0
   const double need = std::max(length + L0, min_periodic_edge(sc, p));
   if (side < need)
-    fail(sc, "elements", std::to_string(g.elements) + " elements give a film box side of " + fmt(side) +
-                             " A, below the " + fmt(need) + " A needed (tube length + L0, and 2 (cutoff + skin) for vdW); "
-                             "raise generator.elements or lower generator.layers or generator.tube_elements");
+    fail(sc, "elements",
+         std::to_string(g.elements) + " elements give a film box side of " + fmt(side) + " A, below the " + fmt(need) +
+             " A needed (tube length + L0, and 2 (cutoff + skin) for vdW); "
+             "raise generator.elements or lower generator.layers or generator.tube_elements");
   s.box.given = true;
   s.box.lo = {0, 0, -0.5 * layers * L0};
   s.box.hi = {side, side, 0.5 * layers * L0};
@@ -295,10 +297,11 @@ void generate_film(const Scene& sc, const TubeParams& p, HostSystem& s) {
       const int id = static_cast<int>(s.tubes.size());
       for (long attempt = 0;; ++attempt) {
         if (attempt == kMaxAttempts)
-          fail(sc, "coverage", "could not place tube " + std::to_string(t + 1) + " of layer " + std::to_string(layer) +
-                                   " in " + std::to_string(kMaxAttempts) + " tries: coverage " + fmt(g.coverage) +
-                                   " is too close to jamming for tubes of " + std::to_string(nt) +
-                                   " elements; lower generator.coverage");
+          fail(sc, "coverage",
+               "could not place tube " + std::to_string(t + 1) + " of layer " + std::to_string(layer) + " in " +
+                   std::to_string(kMaxAttempts) + " tries: coverage " + fmt(g.coverage) +
+                   " is too close to jamming for tubes of " + std::to_string(nt) +
+                   " elements; lower generator.coverage");
         ++attempts;
         const Eigen::Vector3d c(rng.uniform() * side, rng.uniform() * side, 0.0);
         const double phi = rng.uniform() * M_PI;
@@ -330,8 +333,9 @@ void generate_bundle(const Scene& sc, const TubeParams& p, HostSystem& s) {
   const double edge = min_periodic_edge(sc, p);
   const double Lz = (nt - 1) * T + a;  // a tube's end is L0 from its own image's start
   if (Lz <= edge)
-    fail(sc, "tube_elements", std::to_string(nt) + " elements per tube give a periodic z edge of " + fmt(Lz) +
-                                  " A; it must exceed " + fmt(edge) + " A (2 (cutoff + skin) for vdW): raise generator.tube_elements");
+    fail(sc, "tube_elements",
+         std::to_string(nt) + " elements per tube give a periodic z edge of " + fmt(Lz) + " A; it must exceed " +
+             fmt(edge) + " A (2 (cutoff + skin) for vdW): raise generator.tube_elements");
   const long columns = std::max(1L, std::lround(static_cast<double>(g.elements) / nt));
   // nx columns per row, ny rows (even, for the staggered rows to tile):
   // the count nearest the target, then the squarest cross-section
@@ -353,10 +357,11 @@ void generate_bundle(const Scene& sc, const TubeParams& p, HostSystem& s) {
     }
   }
   if (best_err < 0)
-    fail(sc, "elements", std::to_string(g.elements) + " elements make " + std::to_string(columns) +
-                             " tube columns; the periodic cross-section needs at least " + std::to_string(nx_min) + " x " +
-                             std::to_string(ny_min) + " (edges above " + fmt(edge) +
-                             " A): raise generator.elements or lower generator.tube_elements");
+    fail(sc, "elements",
+         std::to_string(g.elements) + " elements make " + std::to_string(columns) +
+             " tube columns; the periodic cross-section needs at least " + std::to_string(nx_min) + " x " +
+             std::to_string(ny_min) + " (edges above " + fmt(edge) +
+             " A): raise generator.elements or lower generator.tube_elements");
   const double Lx = nx * a, Ly = ny * row;
   s.box.given = true;
   s.box.lo = {0, 0, 0};
@@ -399,9 +404,10 @@ void generate_agglomerate(const Scene& sc, const TubeParams& p, HostSystem& s) {
     const int id = static_cast<int>(t);
     for (long attempt = 0;; ++attempt) {
       if (attempt == kMaxAttempts)
-        fail(sc, "volume_fraction", "could not place tube " + std::to_string(t + 1) + " in " +
-                                        std::to_string(kMaxAttempts) + " tries: volume fraction " + fmt(g.volume_fraction) +
-                                        " is too dense for tubes of " + std::to_string(nt) + " elements; lower it");
+        fail(sc, "volume_fraction",
+             "could not place tube " + std::to_string(t + 1) + " in " + std::to_string(kMaxAttempts) +
+                 " tries: volume fraction " + fmt(g.volume_fraction) + " is too dense for tubes of " +
+                 std::to_string(nt) + " elements; lower it");
       ++attempts;
       Eigen::Vector3d c;
       do {
@@ -435,12 +441,16 @@ HostSystem generate_system(const Scene& sc) {
   const GeneratorSpec& g = sc.generator;
   const TubeParams p = tube_params_for(g.tube);
   if (g.tube_elements > g.elements)
-    fail(sc, "tube_elements", std::to_string(g.tube_elements) + " elements per tube exceed generator.elements = " +
-                                  std::to_string(g.elements));
+    fail(sc, "tube_elements",
+         std::to_string(g.tube_elements) +
+             " elements per tube exceed generator.elements = " + std::to_string(g.elements));
   HostSystem s;
-  if (g.type == GeneratorType::Film) generate_film(sc, p, s);
-  else if (g.type == GeneratorType::Bundle) generate_bundle(sc, p, s);
-  else generate_agglomerate(sc, p, s);
+  if (g.type == GeneratorType::Film)
+    generate_film(sc, p, s);
+  else if (g.type == GeneratorType::Bundle)
+    generate_bundle(sc, p, s);
+  else
+    generate_agglomerate(sc, p, s);
   GeneratorReport& r = s.generated;
   r.type = name_of(g.type);
   r.requested = g.elements;

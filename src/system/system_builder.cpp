@@ -38,7 +38,8 @@ HostSystem build_system(const Scene& scene) {
     TubeParams p = tube_params_for(spec);
     int type = -1;
     for (std::size_t tt = 0; tt < s.types.size(); ++tt)
-      if (s.types[tt].name == p.name && s.types[tt].cells_per_element == p.cells_per_element) type = static_cast<int>(tt);
+      if (s.types[tt].name == p.name && s.types[tt].cells_per_element == p.cells_per_element)
+        type = static_cast<int>(tt);
     if (type < 0) {
       type = static_cast<int>(s.types.size());
       s.types.push_back(p);
