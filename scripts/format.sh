@@ -8,7 +8,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 if ! command -v clang-format >/dev/null 2>&1; then
   sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
-  $sudo apt-get install -y --no-install-recommends clang-format >/dev/null
+  $sudo apt-get install -y --no-install-recommends clang-format >/dev/null 2>&1 || true
+fi
+if ! command -v clang-format >/dev/null 2>&1; then
+  echo "format: clang-format is not installed and could not be installed (apt-get install clang-format)" >&2
+  exit 77  # the test suite counts this as skipped
 fi
 mapfile -t files < <(git ls-files 'src/*.cpp' 'src/*.hpp' 'src/*.in' 'kernels/*.hpp' 'tests/*.cpp' 'tests/*.hpp' 'perf/*.cpp' | grep -v '\.in$')
 if [ "${1:-}" = "--check" ]; then

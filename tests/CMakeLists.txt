@@ -40,6 +40,9 @@ set_tests_properties(cli_params_reproduces_tables PROPERTIES
 add_test(NAME cli_effects_lists_every_effect COMMAND cntdem effects)
 set_tests_properties(cli_effects_lists_every_effect PROPERTIES
   PASS_REGULAR_EXPRESSION "bonds - .*formulation: one of: incremental, total.*vdw - .*E_vdw.*skin: length in .0.1, 1000. A.*local_damping - .*local_alpha.*viscous_damping - .*viscous_rate")
+# One formatting style across the sources (.clang-format): lists the files that differ.
+add_test(NAME source_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(source_format PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli_help COMMAND cntdem run --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "--backend.*--threads.*--out")
 add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_unit.toml --out ${CMAKE_BINARY_DIR}/cli_bad)
