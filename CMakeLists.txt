@@ -72,6 +72,7 @@ target_link_libraries(cntdem_io PUBLIC ${HDF5_C_LIBRARIES})
 add_library(cntdem_scene STATIC
   src/effects/effect_catalog.cpp
   src/effects/bonds_effect.cpp
+  src/effects/fracture_effect.cpp
   src/effects/vdw_effect.cpp
   src/effects/local_damping_effect.cpp
   src/effects/viscous_damping_effect.cpp

@@ -65,10 +65,16 @@ class BondForces {
     auto normal = normal_, shear = shear_, bend = bend_;
     auto fn = normal_force_, tw = twist_;
     auto fj = force_j_, mj = moment_j_, xc = contact_;
+    auto intact = s.bond_intact;
     const BoxImage box(s.box);
     Kokkos::parallel_for(
         label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
+          if (!intact(b)) {  // broken: no load, no memory (so no energy)
+            fn(b) = tw(b) = 0;
+            for (int c = 0; c < 3; ++c) shear(b, c) = bend(b, c) = fj(b, c) = mj(b, c) = 0;
+            return;
+          }
           BondMemory m;
           m.normal = {normal(b, 0), normal(b, 1), normal(b, 2)};
           m.normal_force = fn(b);

@@ -75,10 +75,16 @@ class BondForcesTotal {
     auto rfi = frame_i_, rfj = frame_j_;
     auto fj = force_j_, mj = moment_j_, xc = contact_;
     auto energy = energy_;
+    auto intact = s.bond_intact;
     const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
+          if (!intact(b)) {  // broken: no load, no energy
+            for (int c = 0; c < 3; ++c) fj(b, c) = mj(b, c) = 0, xc(b, c) = x(i, c);
+            energy(b) = 0;
+            return;
+          }
           const Vec3<double> xi{x(i, 0), x(i, 1), x(i, 2)};
           // end j as seen from end i: the bond may cross a periodic boundary
           const Vec3<double> xj = xi + box.minimum_image(Vec3<double>{x(j, 0), x(j, 1), x(j, 2)} - xi);
@@ -116,6 +122,7 @@ class BondForcesTotal {
   // moment on end j about it.
   const typename S::Vec& force_on_j() const { return force_j_; }
   const typename S::Vec& moment_on_j() const { return moment_j_; }
+  const typename S::Scalar& energy_of_bond() const { return energy_; }
 
   // The reference state, by name (what a checkpoint must keep): calls
   // visit(name, view) for each View.

@@ -41,6 +41,8 @@ struct SystemState {
   // bonds: ends (i = end 0, j = end 1) and per-bond stiffnesses
   Kokkos::View<int* [2], mem_space> bond_ends;
   Kokkos::View<double* [4], mem_space> bond_stiffness;  // kn*A, ks*A, ks*J, kn*Ib
+  // 1 while a bond holds, 0 once it broke (the fracture effect): a broken bond carries no load
+  Int bond_intact;
   // element -> bond incidence (CSR); entry = 2*bond + end
   Int incidence_offsets, incidence;
 };
@@ -76,6 +78,8 @@ SystemState<ExecSpace> allocate_state(int n, int n_bonds) {
   }
   s.bond_ends = Kokkos::View<int* [2], typename S::mem_space>("cntdem::bond_ends", n_bonds);
   s.bond_stiffness = Kokkos::View<double* [4], typename S::mem_space>("cntdem::bond_stiffness", n_bonds);
+  s.bond_intact = typename S::Int("cntdem::bond_intact", n_bonds);
+  Kokkos::deep_copy(s.bond_intact, 1);
   s.incidence_offsets = typename S::Int("cntdem::incidence_offsets", n + 1);
   s.incidence = typename S::Int("cntdem::incidence", 2 * n_bonds);
   return s;

@@ -83,7 +83,8 @@ const char* kRunUsage =
     "outputs in DIR: trajectory.h5 (H5MD 1.1), trajectory.xdmf (ParaView),\n"
     "trajectory.dump (LAMMPS dump for OVITO), thermo.log, run.json (run record),\n"
     "scene.toml (the scene as run), checkpoint.h5 (the last checkpoint; on a\n"
-    "failure, the last good state), energy_history.png, configuration.png\n";
+    "failure, the last good state), energy_history.png, configuration.png,\n"
+    "  force_strain.png (scenes with fracture: the pulled end's force against the strain)\n";
 
 const char* kParamsUsage =
     "usage: cntdem params [--preset NAME | --walls \"n,m n,m ...\"] [--cells N]\n"

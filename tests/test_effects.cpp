@@ -26,8 +26,8 @@ TEST(Effects, CatalogListsEachEffectOnceInPipelineOrder) {
   for (const auto& e : effect_catalog()) {
     EXPECT_TRUE(names.insert(e.name).second) << e.name;
     EXPECT_FALSE(e.description.empty()) << e.name;
-    if (e.point == EffectSchema::Point::Forces) {
-      EXPECT_FALSE(fused_seen) << "force effects come first";
+    if (e.point != EffectSchema::Point::Integration) {
+      EXPECT_FALSE(fused_seen) << "the pipeline's effects come first";
       EXPECT_GT(e.order, last_order) << e.name;
       last_order = e.order;
       EXPECT_FALSE(e.energies.empty()) << e.name << " contributes no energy term";
@@ -42,8 +42,12 @@ TEST(Effects, CatalogListsEachEffectOnceInPipelineOrder) {
       EXPECT_FALSE(k.default_text.empty()) << e.name << "." << k.name;
     }
   }
-  for (const char* n : {"bonds", "vdw", "local_damping", "viscous_damping"}) EXPECT_TRUE(names.count(n)) << n;
+  for (const char* n : {"bonds", "fracture", "vdw", "local_damping", "viscous_damping"})
+    EXPECT_TRUE(names.count(n)) << n;
   EXPECT_LT(find_effect("bonds")->order, find_effect("vdw")->order);
+  EXPECT_LT(find_effect("bonds")->order, find_effect("fracture")->order);  // it reads the bond loads
+  for (const auto& e : effect_catalog())
+    for (const auto& r : e.required_effects) EXPECT_NE(find_effect(r), nullptr) << e.name << " requires " << r;
   EXPECT_EQ(find_effect("no_such_effect"), nullptr);
 }
 

@@ -91,7 +91,7 @@ TEST(SceneErrors, UnknownEffectAndOrphanSection) {
   expect_error(
       "[scene]\nname=\"x\"\neffects=[\"bonds\",\"gravity\"]\n[[tube]]\npreset=\"paper-mwcnt\"\nelements=10\n[[stage]]"
       "\nsteps=1\n",
-      {"'scene.effects'", "gravity", "known: bonds, vdw"});
+      {"'scene.effects'", "gravity", "known: bonds, fracture, vdw"});
   expect_error(kGood + "[vdw]\nskin = \"5 A\"\n", {"'vdw'", "not in scene.effects"});
   expect_error(kGood + "[damping]\nlocal_alpha = 0.5\n", {"'damping.local_alpha'", "local_damping"});
 }

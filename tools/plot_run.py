@@ -238,6 +238,53 @@ def plot_configuration(f, title, path, stages):
     return path
 
 
+def plot_force_strain(f, title, path, fracture):
+    """Force along the tube at its last element against the tube's strain
+    (first to last element), for a fracture scene; the breaks marked."""
+    position = f.get(f"{PARTICLES}/position")
+    force = f.get(f"{PARTICLES}/force")
+    if position is None or force is None or position["value"].shape[0] < 2:
+        print("plot_run: too few frames with forces; force_strain.png not written", file=sys.stderr)
+        return None
+    x = position["value"][()]
+    fo = force["value"][()]
+    steps = position["step"][()]
+    frames = min(len(x), len(fo), len(steps))
+    tube = f[f"{PARTICLES}/species"][()] if f"{PARTICLES}/species" in f else None
+    last = len(x[0]) - 1 if tube is None else int(np.flatnonzero(tube == tube[0])[-1])
+    axis0 = x[0, last] - x[0, 0]
+    length0 = float(np.linalg.norm(axis0))
+    strain, pull = [], []
+    for k in range(frames):
+        d = x[k, last] - x[k, 0]
+        u = d / np.linalg.norm(d)
+        strain.append(np.linalg.norm(d) / length0 - 1.0)
+        pull.append(-float(fo[k, last] @ u))  # the bond holds the pulled end back
+    nN = 1.602176634  # 1 eV/A in nN
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    ax.plot(np.array(strain) * 100, np.array(pull) * nN, ".-", ms=3)
+    for b in fracture.get("breaks", [])[:20]:
+        at = np.flatnonzero(steps[:frames] >= b["step"])
+        if len(at):
+            ax.axvline(strain[at[0]] * 100, color="C3", lw=0.8, ls="--")
+    n = fracture.get("broken_bonds", 0)
+    ax.set_xlabel("strain of the tube (first to last element) [%]")
+    ax.set_ylabel("force on the pulled end along the tube [nN]")
+    ax.set_title(f"{title}: {n} bond{'s' if n != 1 else ''} broken (dashed: first frame after a break)",
+                 fontsize="medium")
+    save_figure(fig, path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def read_record(outdir):
+    try:
+        with open(outdir / "run.json") as fh:
+            return json.load(fh)
+    except (OSError, ValueError):
+        return {}
+
+
 def read_stages(outdir):
     """Stages of the run from run.json (first_step, start_time_ps), if any."""
     try:
@@ -265,6 +312,9 @@ def main():
         stages = read_stages(args.outdir)
         written = [plot_energy(f, title, args.outdir / "energy_history.png", stages),
                    plot_configuration(f, title, args.outdir / "configuration.png", stages)]
+        fracture = read_record(args.outdir).get("fracture")
+        if fracture is not None:
+            written.append(plot_force_strain(f, title, args.outdir / "force_strain.png", fracture))
     written = [p for p in written if p is not None]
     for p in written:
         print(p)

@@ -10,7 +10,7 @@ namespace {
 
 // The registry: one line per effect, whose src/effects/<name>_effect.cpp
 // defines <name>_effect_schema().
-#define CNTDEM_EFFECTS(X) X(bonds) X(vdw) X(local_damping) X(viscous_damping)
+#define CNTDEM_EFFECTS(X) X(bonds) X(fracture) X(vdw) X(local_damping) X(viscous_damping)
 
 #define CNTDEM_DECLARE_EFFECT(name) EffectSchema name##_effect_schema();
 }  // namespace
@@ -23,10 +23,12 @@ std::vector<EffectSchema> build_catalog() {
   for (std::size_t i = 0; i < all.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (all[i].name == all[j].name) throw std::logic_error("effect '" + all[i].name + "' registered twice");
-  // force effects in their order, then the fused ones by name
+  // the pipeline's effects in their order, then the fused ones by name
+  using P = EffectSchema::Point;
   std::stable_sort(all.begin(), all.end(), [](const EffectSchema& a, const EffectSchema& b) {
-    if (a.point != b.point) return a.point == EffectSchema::Point::Forces;
-    return a.point == EffectSchema::Point::Forces ? a.order < b.order : a.name < b.name;
+    const bool fa = a.point == P::Integration, fb = b.point == P::Integration;
+    if (fa != fb) return fb;
+    return fa ? a.name < b.name : a.order < b.order;
   });
   return all;
 }
@@ -34,6 +36,16 @@ std::vector<EffectSchema> build_catalog() {
 const std::vector<EffectSchema>& catalog() {
   static const std::vector<EffectSchema> all = build_catalog();
   return all;
+}
+
+const char* point_text(EffectSchema::Point p) {
+  switch (p) {
+    case EffectSchema::Point::Forces: return "in the force evaluation of each step";
+    case EffectSchema::Point::AfterForces: return "after the forces of each step (all loads known), before the move";
+    case EffectSchema::Point::EndOfStep: return "at the end of each step, after the move";
+    case EffectSchema::Point::Integration: return "inside the integration kernels (fused with the position update)";
+  }
+  return "";
 }
 
 std::string number_text(double v) {
@@ -78,10 +90,12 @@ std::string describe_effects() {
   o << "Effects a scene can list in [scene] effects; only the listed ones run.\n";
   for (const auto& e : catalog()) {
     o << "\n" << e.name << " - " << e.description << "\n";
-    o << "  runs:     "
-      << (e.point == EffectSchema::Point::Forces ? "in the force evaluation of each step"
-                                                 : "inside the integration kernels (fused with the position update)")
-      << "\n";
+    o << "  runs:     " << point_text(e.point) << "\n";
+    if (!e.required_effects.empty()) {
+      o << "  requires:";
+      for (const auto& r : e.required_effects) o << " " << r;
+      o << " (listed in [scene] effects too)\n";
+    }
     if (!e.energies.empty()) {
       o << "  energies:";
       for (const auto& en : e.energies) o << " E_" << en << " [eV] (thermo.log; H5MD observables/" << en << "_energy)";

@@ -49,14 +49,17 @@ struct KeySchema {
 };
 
 struct EffectSchema {
-  // Where in a step the effect's kernels run.
-  enum class Point { Forces, Integration };
+  // Where in a step the effect's kernels run (docs/extending.md, "The step"):
+  // in the force evaluation, after all forces (e.g. testing bond strengths),
+  // at the end of the step, or fused into the integration kernels.
+  enum class Point { Forces, AfterForces, EndOfStep, Integration };
   std::string name;         // as listed in [scene] effects
   std::string description;  // one line
   std::string section;  // the scene table its keys live in ("" = none); a stage may override keys in [stage.<section>]
   std::vector<KeySchema> keys;
   Point point = Point::Forces;
-  int order = 0;                      // force effects run in increasing order
+  int order = 0;                              // the pipeline's effects run in increasing order
+  std::vector<std::string> required_effects;  // effects that must be listed with it (fracture: bonds)
   std::vector<std::string> energies;  // energy terms, by name: "bond" -> thermo "E_bond[eV]", H5MD "bond_energy"
   std::string state;                  // what it carries between steps (checkpointed)
   std::string needs;                  // e.g. "a neighbour list"

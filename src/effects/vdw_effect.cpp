@@ -29,7 +29,8 @@ EffectSchema vdw_effect_schema() {
   e.point = EffectSchema::Point::Forces;
   e.order = 20;
   e.energies = {"vdw"};
-  e.state = "the neighbour list's build positions and build count (the list is rebuilt from them on restart)";
+  e.state =
+      "the neighbour list's build positions, build count and stale flag (the list is rebuilt from them on restart)";
   e.needs = "a neighbour list (counting-sort cell list, full list within cutoff + skin)";
   e.read_by_schema = false;  // Scene::vdw, read in scene_parser.cpp
   return e;

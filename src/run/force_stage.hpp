@@ -3,6 +3,7 @@
 // state, has a label, and is built only when the scene lists it. Its forces
 // are its main work; it may also act at the step's other points.
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <utility>
 #include <stdexcept>
@@ -21,6 +22,15 @@ struct StepContext {
   double time = 0;       // ps, at the start of the step
   double dt = 0;         // ps, the run's time step
   double increment = 0;  // ps, the time over which the current velocities moved the system (0 at first)
+};
+
+// The per-bond loads of the last force evaluation, for effects that read them
+// (fracture): force and moment on end j at the contact; the bond's elastic
+// energy where the formulation keeps it per bond (else empty: from the loads).
+template <class ExecSpace>
+struct BondLoads {
+  typename SystemState<ExecSpace>::Vec force_j, moment_j;
+  typename SystemState<ExecSpace>::Scalar energy;
 };
 
 // One force effect of the pipeline (its schema: src/effects/<name>_effect.cpp;
@@ -48,6 +58,13 @@ class ForceStage {
   // prefixed by the stage); and what to redo once it has been restored.
   virtual void checkpoint_views(StateRegistry<ExecSpace>&) const {}
   virtual void after_restore(const SystemState<ExecSpace>&) {}
+  // The bond stages' loads (nullopt for every other stage).
+  virtual std::optional<BondLoads<ExecSpace>> bond_loads() const { return std::nullopt; }
+  // Bonds broke in this stage since the last call (it cleared their
+  // s.bond_intact flags): the chain topology is then recomputed and every
+  // stage told, e.g. the vdW list is rebuilt with the new exclusions.
+  virtual bool take_topology_change() { return false; }
+  virtual void after_topology_change(const SystemState<ExecSpace>&) {}
 };
 
 }  // namespace cntdem

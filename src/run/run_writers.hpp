@@ -115,8 +115,8 @@ inline const std::vector<std::string>& run_output_files() {
                                "checkpoint.h5.tmp"};
     for (const auto& names : {H5mdRunWriter::file_names(), DumpRunWriter::file_names(), ThermoRunWriter::file_names()})
       f.insert(f.end(), names.begin(), names.end());
-    for (const char* png :
-         {"energy_history.png", "energy_history.png.tmp", "configuration.png", "configuration.png.tmp"})
+    for (const char* png : {"energy_history.png", "energy_history.png.tmp", "configuration.png",
+                            "configuration.png.tmp", "force_strain.png", "force_strain.png.tmp"})
       f.push_back(png);
     return f;
   }();

@@ -188,6 +188,7 @@ class Simulation {
     }
     if (protocol_.apply_loads(s_, step_, timers_)) after_effect("actions");
     run_hook(&ForceStage<ExecSpace>::after_forces, ctx);
+    follow_topology();
     if (dynamics_->close(s_, integration())) after_effect("integration");
   }
   // x(t) -> x(t + dt): the stage's drives, the integrator's move, the
@@ -287,6 +288,19 @@ class Simulation {
     for (auto& st : stages_)
       if (((*st).*hook)(s_, ctx, timers_)) after_effect(st->label());
   }
+  // Bonds broke (fracture): the chain topology follows the intact bonds, and
+  // every stage hears of it (the vdW list rebuilds with the new exclusions).
+  void follow_topology() {
+    bool changed = false;
+    for (auto& st : stages_) changed = st->take_topology_change() || changed;
+    if (!changed) return;
+    recompute_topology();
+    for (auto& st : stages_) st->after_topology_change(s_);
+  }
+  void recompute_topology() {
+    auto intact = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s_.bond_intact);
+    recompute_chain_topology(s_, std::vector<unsigned char>(intact.data(), intact.data() + s_.n_bonds));
+  }
   static std::string join(const std::vector<std::string>& v) {
     std::string o;
     for (const auto& s : v) o += (o.empty() ? "" : ", ") + s;
@@ -383,7 +397,7 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
   // catalog's order (damping runs fused into the integrators)
   for (const auto& effect : effect_catalog()) {
     if (effect.point == EffectSchema::Point::Integration || !scene.has(effect.name)) continue;
-    auto st = make_force_stage(effect, s_, scene, host);
+    auto st = make_force_stage(effect, s_, scene, host, stages_);
     if (!st) continue;
     if (auto* v = dynamic_cast<VdwStage<ExecSpace>*>(st.get())) vdw_ = v;
     if (effect.name == "bonds") bonds_ = st.get();

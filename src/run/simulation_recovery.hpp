@@ -251,6 +251,11 @@ auto Simulation<ExecSpace>::register_state() -> void {
                 {Rule::index_below(longest_tube, "an element index within a tube"), Rule::as_built()});
   registry_.add("bond.ends", s_.bond_ends, {Rule::index_below(host_.n, "an element index"), Rule::as_built()});
   registry_.add("bond.stiffness", s_.bond_stiffness, {Rule::finite(), Rule::as_built()});
+  // intact (1) or broken (0): only the fracture effect breaks bonds
+  if (scene_.has("fracture"))
+    registry_.add("bond.intact", s_.bond_intact, {Rule::integers_in(0, 1, "1 (intact) or 0 (broken)")});
+  else
+    registry_.add("bond.intact", s_.bond_intact, {Rule::integers_in(1, 1, "1 (intact: no fracture effect)")});
   // the held DOFs the stage's actions set: any combination of the kDof* bits
   registry_.add("element.dof_mask", s_.dof_mask, {Rule::integers_in(0, kDofAll, "a DOF mask of kDof* bits")});
   // the step an element tripped the stability guard at: a checkpoint holds
@@ -292,6 +297,7 @@ auto Simulation<ExecSpace>::restore_from(const io::CheckpointData& c, typename R
   velocity_verlet_.set_pending(k.pending_close);
   fire_.controller().set_state(k.fire);
   forces_step_ = -1;
+  recompute_topology();  // from the restored intact flags
   for (auto& st : stages_) st->after_restore(s_);
 }
 

@@ -21,6 +21,9 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
+  std::optional<BondLoads<ExecSpace>> bond_loads() const override {
+    return BondLoads<ExecSpace>{bonds_.force_on_j(), bonds_.moment_on_j(), bonds_.energy_of_bond()};
+  }
   // The reference-state Views: forces().for_each_state_view(visit).
   const BondForcesTotal<ExecSpace>& forces() const { return bonds_; }
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {

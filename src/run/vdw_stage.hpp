@@ -21,6 +21,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
     if (rebuild) {
       timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
       build_count_(0) = nlist_.builds();
+      stale_(0) = 0;
     }
     pairs_->compute(s, nlist_, timers);
   }
@@ -36,6 +37,13 @@ class VdwStage final : public ForceStage<ExecSpace> {
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
     r.add("vdw.neighbor_list.build_positions", nlist_.build_positions(), {ValueRule::finite()});
     r.add("vdw.neighbor_list.builds", build_count_, {ValueRule::integers_from(0, "a build count")});
+    r.add("vdw.neighbor_list.stale", stale_,
+          {ValueRule::integers_in(0, 1, "0 or 1 (a topology change awaits a rebuild)")});
+  }
+  // Broken bonds changed the exclusions and runs: rebuild at the next step.
+  void after_topology_change(const SystemState<ExecSpace>&) override {
+    nlist_.invalidate();
+    stale_(0) = 1;
   }
   void after_restore(const SystemState<ExecSpace>& s) override {
     nlist_.set_build_count(0);  // never built yet: the next step builds it
@@ -46,6 +54,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
     nlist_.build(s);
     Kokkos::deep_copy(s.x, now);
     nlist_.set_build_count(build_count_(0));
+    if (stale_(0)) nlist_.invalidate();
   }
   const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
   Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const { return pairs_->contact_count(); }
@@ -54,7 +63,8 @@ class VdwStage final : public ForceStage<ExecSpace> {
   std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach
   NeighborList<ExecSpace> nlist_;
   Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count",
-                                                      1};  // mirrors nlist_.builds(), for checkpoints
+                                                      1};                  // mirrors nlist_.builds(), for checkpoints
+  Kokkos::View<long*, Kokkos::HostSpace> stale_{"cntdem::vdw::stale", 1};  // an invalidation awaits the rebuild
 };
 
 }  // namespace cntdem

@@ -133,13 +133,15 @@ class Reader {
   }
 
   // lo/hi in internal units; `unit` only labels the range in messages.
-  double quantity(const std::string& key, Dimension d, double def, double lo, double hi, const std::string& unit) {
+  // lo and hi in `unit`, one of which is `scale` internal units (1 for the internal unit itself).
+  double quantity(const std::string& key, Dimension d, double def, double lo, double hi, const std::string& unit,
+                  double scale = 1.0) {
     const toml::node* n = get(key);
     if (!n) return def;
     const double v = quantity_of(n, key, d);
-    if (!(v >= lo && v <= hi))
-      fail(key, "must be in [" + fmt(lo) + " " + unit + ", " + fmt(hi) + " " + unit + "] (internal units), got " +
-                    fmt(v) + " " + unit);
+    if (!(v >= lo * scale && v <= hi * scale))
+      fail(key, "must be in [" + fmt(lo) + " " + unit + ", " + fmt(hi) + " " + unit + "], got " + fmt(v / scale) + " " +
+                    unit);
     return v;
   }
 
@@ -213,8 +215,9 @@ class Reader {
     return choice<E>(k.name, def, k.choices);
   }
   double value(const KeySchema& k, double def) {
-    return k.kind == KeySchema::Kind::Quantity ? quantity(k.name, k.dimension, def, k.lo, k.hi, k.unit)
-                                               : number(k.name, def, k.lo, k.hi);
+    return k.kind == KeySchema::Kind::Quantity
+               ? quantity(k.name, k.dimension, def, k.lo, k.hi, k.unit, parse_quantity("1 " + k.unit, k.dimension))
+               : number(k.name, def, k.lo, k.hi);
   }
 
   // The effect that owns a key of an effect section must be listed: a key
@@ -947,6 +950,9 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
         r.fail("effects", "unknown effect \"" + e + "\" (known: " + effect_names() + "; see cntdem effects)");
       sc.effects.insert(e);
     }
+    for (const auto& e : sc.effects)
+      for (const auto& need : find_effect(e)->required_effects)
+        if (!sc.has(need)) r.fail("effects", "\"" + e + "\" needs \"" + need + "\" listed too (see cntdem effects)");
     sc.analysis = r.choice<Analysis>("analysis", Analysis::None);
     r.finish();
   } else {
