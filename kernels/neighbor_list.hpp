@@ -332,20 +332,26 @@ class NeighborList {
     }
   }
 
+  // The row walker of the current cells, counting or writing each row.
+  template <class Visitor>
+  RowWalker<Visitor> row_walker(const S& s) const {
+    return {s.x,
+            s.fragment,
+            s.chain_pos,
+            cell_of_,
+            cell_start_,
+            sorted_,
+            ncell_[0],
+            ncell_[1],
+            ncell_[2],
+            p_.exclusion_index,
+            (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin),
+            BoxImage(s.box)};
+  }
+
   void build_rows(const S& s) {
     const int n = s.n;
-    RowWalker<Counter> wc{s.x,
-                          s.fragment,
-                          s.chain_pos,
-                          cell_of_,
-                          cell_start_,
-                          sorted_,
-                          ncell_[0],
-                          ncell_[1],
-                          ncell_[2],
-                          p_.exclusion_index,
-                          (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin),
-                          BoxImage(s.box)};
+    const auto wc = row_walker<Counter>(s);
     auto row_count = row_count_;
     Kokkos::parallel_for(
         "cntdem::nlist::count_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
@@ -382,18 +388,7 @@ class NeighborList {
       }
     }
     auto nb = neighbors_;
-    RowWalker<Writer> ww{s.x,
-                         s.fragment,
-                         s.chain_pos,
-                         cell_of_,
-                         cell_start_,
-                         sorted_,
-                         ncell_[0],
-                         ncell_[1],
-                         ncell_[2],
-                         p_.exclusion_index,
-                         (p_.cutoff + p_.skin) * (p_.cutoff + p_.skin),
-                         BoxImage(s.box)};
+    const auto ww = row_walker<Writer>(s);
     Kokkos::parallel_for(
         "cntdem::nlist::fill_rows", policy(0, n), KOKKOS_LAMBDA(const int i) {
           Writer w{nb.data() + offsets(i)};

@@ -8,19 +8,16 @@
 
 namespace cntdem::io {
 
-LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
-    : path_(path),
-      id_(data.id),
-      tube_(data.tube),
-      radius_(data.radius),
-      lo_(data.box_lo),
-      hi_(data.box_hi),
-      periodic_(data.periodic) {
-  if (id_.size() != data.n || tube_.size() != data.n || radius_.size() != data.n)
-    throw std::invalid_argument("LammpsDump: StaticData arrays do not have n entries");
-  file_.reset(std::fopen(path.c_str(), "w"));
-  if (!file_) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
+namespace {
+std::FILE* create_dump_file(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot create file: " + std::strerror(errno));
+  return f;
 }
+}  // namespace
+
+LammpsDump::LammpsDump(const std::string& path, const StaticData& data)
+    : LammpsDump(create_dump_file(path), path, data) {}
 
 LammpsDump::LammpsDump(std::FILE* file, const std::string& path, const StaticData& data)
     : path_(path),
