@@ -24,9 +24,12 @@
 #include "run/checkpoint_rules.hpp"
 #include "run/runner.hpp"
 #include "scene_fixtures.hpp"
+#include "run_fixtures.hpp"
 #include "scratch_path.hpp"
 
 using namespace cntdem;
+using cntdem::testing::quiet_run;
+using cntdem::testing::read_json;
 namespace fs = std::filesystem;
 
 namespace {
@@ -120,20 +123,6 @@ constexpr bool host_backend() {
 }
 
 std::string temp_path(const std::string& name) { return testing_support::scratch_path("ckpt_" + name); }
-
-RunOptions quiet_run(const std::string& dir) {
-  RunOptions o;
-  o.out_dir = dir;
-  o.backend = "serial";
-  o.quiet = true;
-  o.plots = false;
-  return o;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream f(path);
-  return nlohmann::json::parse(f);
-}
 
 // The last frame of one H5MD element, e.g. "position".
 std::vector<double> last_frame(const std::string& h5, const std::string& element) {

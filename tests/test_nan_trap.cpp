@@ -12,6 +12,7 @@
 
 #include "paper_scene.hpp"
 #include "backend_harness.hpp"
+#include "run_fixtures.hpp"
 #include "io/checkpoint_file.hpp"
 #include "run/runner.hpp"
 #include "scene_fixtures.hpp"
@@ -33,15 +34,6 @@ const std::string kScene =
     "[output]\nframe_every = 20\nthermo_every = 50\nlammps_dump = false\n";
 
 constexpr long kCheckEvery = 50;  // = thermo_every (the runner checks at least every 100 steps)
-
-RunOptions options(const std::string& dir) {
-  RunOptions o;
-  o.out_dir = dir;
-  o.backend = "serial";
-  o.quiet = true;
-  o.plots = false;
-  return o;
-}
 
 long frames_in(const std::string& h5) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -66,7 +58,7 @@ TEST(NanTrap, InjectedNaNIsTracedToElementStepAndEffect) {
   for (const std::string effect : {"bonds", "vdw", "actions", "integration"}) {
     const std::string dir = testing_support::scratch_path("nan_" + effect);
     fs::remove_all(dir);
-    RunOptions o = options(dir);
+    RunOptions o = cntdem::testing::quiet_run(dir);
     o.fault = {inject_step, 13, effect};
     try {
       run_scene(sc, o);
@@ -109,7 +101,7 @@ TEST(NanTrap, InjectedNaNIsTracedToElementStepAndEffect) {
     // the kept state continues: restarted without the fault, the run completes
     const std::string cont = dir + "_restart";
     fs::remove_all(cont);
-    RunOptions r = options(cont);
+    RunOptions r = cntdem::testing::quiet_run(cont);
     r.restart = dir + "/checkpoint.h5";
     const auto rr = run_scene(sc, r);
     EXPECT_EQ(rr["status"], "completed");
@@ -128,7 +120,7 @@ TEST(NanTrap, CheckIntervalIsASceneSetting) {
   ASSERT_EQ(sc.output.check_every, 7);
   const std::string dir = testing_support::scratch_path("nan_check7");
   fs::remove_all(dir);
-  RunOptions o = options(dir);
+  RunOptions o = cntdem::testing::quiet_run(dir);
   o.fault = {137, 5, "bonds"};
   EXPECT_THROW(run_scene(sc, o), NonFiniteError);
   const auto rec = nlohmann::json::parse(std::ifstream(dir + "/run.json"));
@@ -193,7 +185,7 @@ TEST(NanTrap, RealBlowUpIsTraced) {
   const Scene sc = parse_paper_scene(text, "unstable.toml");
   const std::string dir = testing_support::scratch_path("nan_real");
   fs::remove_all(dir);
-  EXPECT_THROW(run_scene(sc, options(dir)), std::runtime_error);
+  EXPECT_THROW(run_scene(sc, cntdem::testing::quiet_run(dir)), std::runtime_error);
   const auto rec = nlohmann::json::parse(std::ifstream(dir + "/run.json"));
   const auto& origin = rec["failure"]["origin"];
   ASSERT_TRUE(origin.contains("effect")) << rec["failure"].dump();

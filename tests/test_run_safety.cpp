@@ -16,12 +16,14 @@
 
 #include "io/checkpoint_file.hpp"
 #include "io/output_folder.hpp"
+#include "run_fixtures.hpp"
 #include "paper_scene.hpp"
 #include "run/runner.hpp"
 #include "scene/scene.hpp"
 #include "scratch_path.hpp"
 
 using namespace cntdem;
+using cntdem::testing::read_text;
 namespace fs = std::filesystem;
 
 namespace {
@@ -34,22 +36,6 @@ const std::string kTwoTubes =
     "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 12\ncenter = [\"0 A\", \"27 A\", \"0 A\"]\n"
     "[[stage]]\nname = \"approach\"\nsteps = 150\n[[stage]]\nname = \"settle\"\nsteps = 150\n"
     "[output]\nthermo_every = 50\ncheckpoint_every = 1000\nlammps_dump = false\n";
-
-RunOptions options(const std::string& dir) {
-  RunOptions o;
-  o.out_dir = dir;
-  o.backend = "serial";
-  o.quiet = true;
-  o.plots = false;
-  return o;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 std::string last_line(const fs::path& p) {
   std::ifstream f(p);
@@ -66,10 +52,10 @@ TEST(RunSafety, InterruptCheckpointsTheStepAndRestartContinuesBitForBit) {
   const std::string base = testing_support::scratch_path("interrupt");
   fs::remove_all(base);
 
-  const auto whole = run_scene(sc, options(base + "/whole"));
+  const auto whole = run_scene(sc, cntdem::testing::quiet_run(base + "/whole"));
   ASSERT_EQ(whole["status"], "completed");
 
-  RunOptions cut = options(base + "/cut");
+  RunOptions cut = cntdem::testing::quiet_run(base + "/cut");
   cut.interrupt_at_step = 187;  // inside the second stage, off every output grid
   const auto rec = run_scene(sc, cut);
   EXPECT_EQ(rec["status"], "interrupted (SIGINT) at step 187");
@@ -84,7 +70,7 @@ TEST(RunSafety, InterruptCheckpointsTheStepAndRestartContinuesBitForBit) {
   EXPECT_EQ(ck.stage_index, 1);
   EXPECT_EQ(last_line(base + "/cut/thermo.log").substr(0, 12), "         187");
 
-  RunOptions more = options(base + "/more");
+  RunOptions more = cntdem::testing::quiet_run(base + "/more");
   more.restart = base + "/cut/checkpoint.h5";
   const auto cont = run_scene(sc, more);
   ASSERT_EQ(cont["status"], "completed");
@@ -100,10 +86,10 @@ TEST(RunSafety, RestartedFromNamesWhereTheCheckpointIsNow) {
   const Scene sc = parse_paper_scene(kTwoTubes, "two.toml");
   const std::string dir = testing_support::scratch_path("restart_here");
   fs::remove_all(dir);
-  RunOptions cut = options(dir);
+  RunOptions cut = cntdem::testing::quiet_run(dir);
   cut.interrupt_at_step = 120;
   ASSERT_EQ(run_scene(sc, cut)["status"], "interrupted (SIGINT) at step 120");
-  RunOptions again = options(dir);
+  RunOptions again = cntdem::testing::quiet_run(dir);
   again.restart = dir + "/checkpoint.h5";
   const auto rec = run_scene(sc, again);
   EXPECT_EQ(rec["status"], "completed");
@@ -119,7 +105,7 @@ TEST(RunSafety, AFolderInUseIsRefused) {
   const io::OutputFolder running(dir, {"run.json"});  // as a run in progress holds it
   std::ofstream(dir + "/run.json") << "{\"status\": \"running\"}\n";
   try {
-    run_scene(sc, options(dir));
+    run_scene(sc, cntdem::testing::quiet_run(dir));
     ADD_FAILURE() << "a second run was let into a busy folder";
   } catch (const io::OutputError& e) {
     const std::string m = e.what();
@@ -140,7 +126,7 @@ TEST(RunSafety, LinksAndSpecialFilesNamedLikeOutputsAreRefused) {
   std::ofstream(base + "/victim") << "keep\n";
   fs::create_symlink(base + "/victim", base + "/out/thermo.log");
   try {
-    run_scene(sc, options(base + "/out"));
+    run_scene(sc, cntdem::testing::quiet_run(base + "/out"));
     ADD_FAILURE() << "a planted link was accepted";
   } catch (const io::OutputError& e) {
     const std::string m = e.what();
@@ -152,7 +138,7 @@ TEST(RunSafety, LinksAndSpecialFilesNamedLikeOutputsAreRefused) {
   fs::remove(base + "/out/thermo.log");
   ASSERT_EQ(::mkfifo((base + "/out/trajectory.h5").c_str(), 0644), 0);
   try {
-    run_scene(sc, options(base + "/out"));
+    run_scene(sc, cntdem::testing::quiet_run(base + "/out"));
     ADD_FAILURE() << "a FIFO was accepted";
   } catch (const io::OutputError& e) {
     EXPECT_NE(std::string(e.what()).find("'trajectory.h5' there is a FIFO"), std::string::npos) << e.what();
@@ -191,7 +177,7 @@ TEST(RunSafety, RingAnalysisOfAStraightTubeDoesNotApply) {
       "[[stage]]\nsteps = 5\n[output]\nlammps_dump = false\n";
   const std::string dir = testing_support::scratch_path("not_a_ring");
   fs::remove_all(dir);
-  const auto rec = run_scene(parse_paper_scene(text, "straight.toml"), options(dir));
+  const auto rec = run_scene(parse_paper_scene(text, "straight.toml"), cntdem::testing::quiet_run(dir));
   ASSERT_TRUE(rec.contains("analysis"));
   EXPECT_EQ(rec["analysis"]["applies"], false);
   EXPECT_NE(rec["analysis"]["reason"].get<std::string>().find("not a closed loop"), std::string::npos)
@@ -212,7 +198,7 @@ TEST(RunSafety, InstabilityFromAHugeForceBlamesTheForce) {
   const std::string dir = testing_support::scratch_path("yank");
   fs::remove_all(dir);
   try {
-    run_scene(parse_paper_scene(text, "yank.toml"), options(dir));
+    run_scene(parse_paper_scene(text, "yank.toml"), cntdem::testing::quiet_run(dir));
     ADD_FAILURE() << "a 1e5 eV/A tip force ran";
   } catch (const std::exception& e) {
     const std::string m = e.what();

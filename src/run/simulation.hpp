@@ -64,10 +64,10 @@ struct HostState {
   std::vector<int> vdw_choice_count;  // per element, when vdW runs
 };
 
-// Raised when the state stops being finite; names the element and step.
-class NonFiniteError : public std::runtime_error {
+// An error at one element and step of a run.
+class ElementError : public std::runtime_error {
  public:
-  NonFiniteError(int element, long step, const std::string& what)
+  ElementError(int element, long step, const std::string& what)
       : std::runtime_error(what), element_(element), step_(step) {}
   int element() const { return element_; }
   long step() const { return step_; }
@@ -77,18 +77,17 @@ class NonFiniteError : public std::runtime_error {
   long step_;
 };
 
+// Raised when the state stops being finite; names the element and step.
+class NonFiniteError : public ElementError {
+ public:
+  using ElementError::ElementError;
+};
+
 // Raised by the stability guard: an element moves faster than any stable run
 // can (see kernels/stability_guard.hpp); names the element and step.
-class InstabilityError : public std::runtime_error {
+class InstabilityError : public ElementError {
  public:
-  InstabilityError(int element, long step, const std::string& what)
-      : std::runtime_error(what), element_(element), step_(step) {}
-  int element() const { return element_; }
-  long step() const { return step_; }
-
- private:
-  int element_;
-  long step_;
+  using ElementError::ElementError;
 };
 
 // Critical time step (ps) of the stiffest bond mode over all tube types. Local
