@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,9 @@
 #include "bond_strength.hpp"
 #include "paper_scene.hpp"
 #include "run/fracture_stage.hpp"
+#include "run_fixtures.hpp"
 #include "scene_fixtures.hpp"
+#include "scratch_path.hpp"
 
 using namespace cntdem;
 
@@ -198,4 +201,24 @@ TYPED_TEST(Fracture, RestartAcrossABreakIsBitwise) {
   for (const auto* st : resumed.force_stages()) st->record(b);
   EXPECT_EQ(a["fracture"], b["fracture"]);
   EXPECT_EQ(a["neighbor_list"]["builds"], b["neighbor_list"]["builds"]);
+}
+
+// The program's record of a break: a comment line in thermo.log and the
+// entry in run.json name the same step, bond and mode.
+TEST(FractureRun, BreakIsLoggedInThermoLogAndRunRecord) {
+  const Scene sc = parse_paper_scene(pulled_tube("incremental", 0.05), "test");
+  const std::string dir = testing_support::scratch_path("fracture_run");
+  std::filesystem::remove_all(dir);
+  run_scene(sc, cntdem::testing::quiet_run(dir));
+  const nlohmann::json rec = cntdem::testing::read_json(dir + "/run.json");
+  ASSERT_EQ(rec["fracture"]["broken_bonds"], 1) << rec["fracture"].dump();
+  const auto& b = rec["fracture"]["breaks"][0];
+  const std::string want = "# fracture: step " + std::to_string(b["step"].get<long>()) + ": bond " +
+                           std::to_string(b["bond"].get<int>()) + " (elements ";
+  const std::string log = cntdem::testing::read_text(dir + "/thermo.log");
+  const auto at = log.find(want);
+  ASSERT_NE(at, std::string::npos) << log.substr(0, 2000);
+  EXPECT_NE(log.find("broke in tension", at), std::string::npos);
+  EXPECT_EQ(log.find("# fracture:", at + 1), std::string::npos) << "one break, one line";
+  EXPECT_GT(rec["final"]["released_energy_eV"].get<double>(), 0);
 }

@@ -51,6 +51,14 @@ void ThermoLog::write(long step, const std::vector<double>& values) {
   flush();
 }
 
+void ThermoLog::note(const std::string& text) {
+  std::string line = text;
+  for (char& c : line)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  std::fprintf(file_.get(), "# %s\n", line.c_str());
+  flush();
+}
+
 void ThermoLog::flush() {
   if (std::fflush(file_.get()) != 0 || std::ferror(file_.get()))
     throw std::runtime_error(path_ + ": cannot write: " + std::strerror(errno));

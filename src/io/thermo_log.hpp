@@ -24,6 +24,9 @@ class ThermoLog {
 
   // Writes one line; values.size() must equal the number of columns.
   void write(long step, const std::vector<double>& values);
+  // Writes one comment line "# <text>" (an event, e.g. a bond that broke);
+  // control characters in the text become '?', so it stays one line.
+  void note(const std::string& text);
 
  private:
   struct Closer {

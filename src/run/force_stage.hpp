@@ -65,6 +65,9 @@ class ForceStage {
   // stage told, e.g. the vdW list is rebuilt with the new exclusions.
   virtual bool take_topology_change() { return false; }
   virtual void after_topology_change(const SystemState<ExecSpace>&) {}
+  // Events since the last call, one line each, for the thermo log and the
+  // progress output (a bond that broke: step, bond, mode, stresses).
+  virtual std::vector<std::string> take_notes() { return {}; }
 };
 
 }  // namespace cntdem

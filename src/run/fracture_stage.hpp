@@ -6,6 +6,7 @@
 // recorded (step, bond, mode, stresses), and the chain topology follows.
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -72,9 +73,18 @@ class FractureStage final : public ForceStage<ExecSpace> {
     timers.time("fracture::check", [&] {
       broke = break_overloaded_bonds(s, loads_.force_j, loads_.moment_j, loads_.energy, v_, step.step);
     });
-    if (broke > 0) changed_ = true;
+    if (broke > 0) {
+      changed_ = true;
+      note_breaks(s, step.step);
+    }
     return true;
   }
+  std::vector<std::string> take_notes() override {
+    std::vector<std::string> n;
+    n.swap(notes_);
+    return n;
+  }
+  void after_restore(const S&) override { notes_.clear(); }
   bool take_topology_change() override {
     const bool c = changed_;
     changed_ = false;
@@ -130,9 +140,28 @@ class FractureStage final : public ForceStage<ExecSpace> {
   static constexpr std::size_t kMaxListed = 10000;  // breaks listed in run.json (all are counted)
 
  private:
+  // One line per bond that broke at `step` (read only on steps with breaks).
+  void note_breaks(const S& s, long step) {
+    constexpr double to_GPa = constants::elementary_charge_C * 1e21;
+    auto at = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.break_step);
+    auto mode = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.mode);
+    auto st = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.stresses);
+    auto ends = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.bond_ends);
+    for (int b = 0; b < static_cast<int>(at.extent(0)); ++b) {
+      if (at(b) != step) continue;
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "fracture: step %ld: bond %d (elements %d-%d) broke in %s, sigma %.4g GPa, tau %.4g GPa", step, b,
+                    ends(b, 0), ends(b, 1), mode(b) == kBondTension ? "tension" : "shear", st(b, 0) * to_GPa,
+                    st(b, 1) * to_GPa);
+      notes_.push_back(line);
+    }
+  }
+
   BondLoads<ExecSpace> loads_;
   BondFractureViews<ExecSpace> v_;
   bool changed_ = false;
+  std::vector<std::string> notes_;
 };
 
 }  // namespace cntdem

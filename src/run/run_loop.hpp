@@ -75,6 +75,8 @@ class RunObserver {
   virtual void check(const Simulation<ExecSpace>&, const Thermo&, const LoopCheck&) {}
   // A checkpoint is due: the last good state and what had been written then.
   virtual void checkpoint(const io::CheckpointData&, const RunBookmark&, const nlohmann::json& stages) {}
+  // An event an effect reported during the step (a bond that broke).
+  virtual void note(const std::string&) {}
   // The final state's thermo (not at an interruption: its last check has it).
   virtual void final_thermo(const Thermo&) {}
 };
@@ -110,6 +112,7 @@ class RunLoop {
     // An interrupted run has all of it from its last step already.
     if (!stop_signal_) {
       physics([&] { sim_.compute_forces(); });
+      notes();
       physics([&] { sim_.check_health(); });
       outputs([&] {
         last_ = sim_.thermo();
@@ -164,6 +167,7 @@ class RunLoop {
         sim_.take_snapshot();
       }
       physics([&] { sim_.compute_forces(); });
+      notes();
       // a frame at every stage start (and restart) too, so pictures can show each stage's state
       if (step % sc_.frame_every == 0 || k == k0) outputs([&] { frame(); });
       if (health) {
@@ -205,6 +209,14 @@ class RunLoop {
     stop_reason_ = why;
   }
 
+  void notes() {
+    const auto lines = sim_.take_notes();
+    if (lines.empty()) return;
+    outputs([&] {
+      for (const auto& l : lines)
+        for (auto* o : observers_) o->note(l);
+    });
+  }
   void frame() {
     if (!wants_frames_ || sim_.step_count() == last_frame_step_) return;
     last_frame_step_ = sim_.step_count();

@@ -24,6 +24,8 @@ class RunWriter {
   virtual bool wants_frames() const { return false; }
   virtual void frame(const io::Frame&) {}
   virtual void thermo(const Thermo&) {}
+  // An event an effect reports (e.g. a bond that broke), as one line of text.
+  virtual void note(const std::string&) {}
   // Brings every file up to date (the end of a run, completed or not).
   virtual void finish() {}
 };
@@ -96,6 +98,7 @@ class ThermoRunWriter final : public RunWriter {
   ThermoRunWriter(const io::OutputFolder& folder, const Thermo& layout)
       : log_(folder.create_stream("thermo.log"), folder.file("thermo.log"), thermo_columns(layout)) {}
   void thermo(const Thermo& t) override { log_.write(t.step, thermo_values(t)); }
+  void note(const std::string& text) override { log_.note(text); }
 
  private:
   io::ThermoLog log_;

@@ -376,6 +376,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::function<void(const Thermo&, const std::string&, bool)> progress;
     std::function<void(const io::CheckpointData&, const RunBookmark&, const nlohmann::json&)> save;
     std::optional<TipSeries>* tips = nullptr;
+    bool quiet = false;
     Observer(RunOutputs& o) : out(o) {}
     bool wants_frames() const override { return out.wants_frames(); }
     void frame(const Simulation<ExecSpace>& sim) override {
@@ -400,6 +401,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     void checkpoint(const io::CheckpointData& d, const RunBookmark& mark, const nlohmann::json& history) override {
       save(d, mark, history);
     }
+    void note(const std::string& text) override {
+      for (auto& w : out.writers) w->note(text);
+      if (!quiet) std::printf("%s\n", text.c_str());
+    }
     void final_thermo(const Thermo& t) override {
       for (auto& w : out.writers) w->thermo(t);
     }
@@ -409,6 +414,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   observer.progress = progress;
   observer.save = save_checkpoint;
   observer.tips = &tip_series;
+  observer.quiet = opts.quiet;
 
   InterruptScope interrupts;  // SIGINT/SIGTERM/SIGHUP end the loop after the current step
   sim.set_profiling(opts.profile || scene.output.profile);

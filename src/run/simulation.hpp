@@ -203,6 +203,14 @@ class Simulation {
 
   Thermo thermo();
 
+  // The effects' events since the last call (run/force_stage.hpp take_notes).
+  std::vector<std::string> take_notes() {
+    std::vector<std::string> out;
+    for (auto& st : stages_)
+      for (auto& n : st->take_notes()) out.push_back(std::move(n));
+    return out;
+  }
+
   // Throws InstabilityError when an element outruns the stability guard,
   // NonFiniteError naming the first bad element when the state is not finite.
   void check_health();
