@@ -15,6 +15,7 @@
 #include "backend_harness.hpp"
 #include "bond_strength.hpp"
 #include "paper_scene.hpp"
+#include "params/constants.hpp"
 #include "run/fracture_stage.hpp"
 #include "run_fixtures.hpp"
 #include "scene_fixtures.hpp"
@@ -24,7 +25,7 @@ using namespace cntdem;
 
 namespace {
 
-constexpr double kGPa = 1e-21 / 1.602176634e-19;  // eV/A^3
+constexpr double kGPa = constants::eV_A3_per_GPa;
 
 // A clamped tube pulled at its last element at `speed` A/ps with local damping.
 std::string pulled_tube(const std::string& formulation, double speed, const std::string& extra = "") {

@@ -6,7 +6,7 @@
 namespace cntdem {
 
 EffectSchema fracture_effect_schema() {
-  constexpr double GPa = 1e9 / (constants::elementary_charge_C * 1e30);  // in eV/A^3, the internal stress unit
+  constexpr double GPa = constants::eV_A3_per_GPa;  // the internal stress unit is eV/A^3
   EffectSchema e;
   e.name = "fracture";
   e.description = "parallel bonds break for good when their largest tensile or shear stress exceeds a strength";

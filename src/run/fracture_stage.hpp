@@ -100,7 +100,7 @@ class FractureStage final : public ForceStage<ExecSpace> {
   }
   // run.json: the count and each break in order (step, then bond), stresses in GPa.
   void record(nlohmann::json& rec) const override {
-    constexpr double to_GPa = constants::elementary_charge_C * 1e21;  // eV/A^3 -> GPa
+    constexpr double to_GPa = constants::GPa_per_eV_A3;
     auto step = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.break_step);
     auto mode = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.mode);
     auto st = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.stresses);
@@ -142,7 +142,7 @@ class FractureStage final : public ForceStage<ExecSpace> {
  private:
   // One line per bond that broke at `step` (read only on steps with breaks).
   void note_breaks(const S& s, long step) {
-    constexpr double to_GPa = constants::elementary_charge_C * 1e21;
+    constexpr double to_GPa = constants::GPa_per_eV_A3;
     auto at = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.break_step);
     auto mode = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.mode);
     auto st = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_.stresses);

@@ -126,7 +126,6 @@ class RunLoop {
 
   const nlohmann::json& stages() const { return stages_; }
   int stop_signal() const { return stop_signal_; }
-  const std::string& stop_reason() const { return stop_reason_; }
   const Thermo& last() const { return last_; }
   // Whether the exception that ended run() came from the simulation itself
   // (then the NaN trap's replay can say where), not from an observer.
@@ -206,7 +205,6 @@ class RunLoop {
                        {"start_time_ps", start_time},
                        {"steps", sim_.step_count() - start},
                        {"ended_by", why}});
-    stop_reason_ = why;
   }
 
   void notes() {
@@ -247,7 +245,6 @@ class RunLoop {
   Thermo last_;
   bool in_physics_ = false;
   int stop_signal_ = 0;
-  std::string stop_reason_;
   double loop_seconds_ = 0, output_seconds_ = 0;
 };
 

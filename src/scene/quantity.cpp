@@ -26,7 +26,7 @@ const UnitTable& table(Dimension d) {
   static const UnitTable moment{{"eV", 1.0}, {"nN*nm", 10.0 * nN}};
   static const UnitTable rate{{"1/ps", 1.0}, {"1/ns", 1e-3}, {"1/fs", 1e3}};
   // stress: internal eV/A^3; 1 GPa = 1e9 J/m^3 = 1e9 / (e * 1e30) eV/A^3 (1 eV/A^3 = 160.2 GPa)
-  constexpr double GPa = 1e9 / (constants::elementary_charge_C * 1e30);
+  constexpr double GPa = constants::eV_A3_per_GPa;
   static const UnitTable pressure{{"GPa", GPa}, {"MPa", 1e-3 * GPa}, {"eV/A^3", 1.0}, {"eV/Å^3", 1.0}};
   switch (d) {
     case Dimension::Length: return length;
