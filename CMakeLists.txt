@@ -73,6 +73,7 @@ add_library(cntdem_scene STATIC
   src/effects/effect_catalog.cpp
   src/effects/bonds_effect.cpp
   src/effects/fracture_effect.cpp
+  src/effects/rippling_effect.cpp
   src/effects/vdw_effect.cpp
   src/effects/local_damping_effect.cpp
   src/effects/viscous_damping_effect.cpp
@@ -87,6 +88,7 @@ target_compile_options(cntdem_scene PRIVATE -Wall -Wextra)
 add_library(cntdem_core STATIC
   src/system/system_builder.cpp
   src/system/generators.cpp
+  src/analysis/bending_analysis.cpp
   src/analysis/ring_analysis.cpp
   src/analysis/vdw_probe.cpp
   src/analysis/vibration_analysis.cpp

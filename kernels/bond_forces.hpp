@@ -13,9 +13,12 @@ template <class ExecSpace>
 class BondForces {
  public:
   using S = SystemState<ExecSpace>;
-  // mixed: the spring law in float (kernels/force_precision.hpp), chosen here once.
-  explicit BondForces(const S& s, bool mixed = false)
+  // mixed: the spring law in float (kernels/force_precision.hpp), chosen here once;
+  // bending: linear, or rippling past a critical curvature (kernels/bending_law.hpp).
+  explicit BondForces(const S& s, bool mixed = false, const BendingLaw& bending = BendingLaw{})
       : mixed_(mixed),
+        bending_(bending),
+        critical_angle_("cntdem::bond::critical_angle", bending.linear() ? 0 : s.n_bonds),
         normal_("cntdem::bond::normal", s.n_bonds),
         shear_("cntdem::bond::shear_force", s.n_bonds),
         bend_("cntdem::bond::bend_moment", s.n_bonds),
@@ -34,6 +37,9 @@ class BondForces {
     auto x = s.x;
     auto ends = s.bond_ends;
     auto normal = normal_;
+    auto critical = critical_angle_;
+    const bool rippling = !bending_.linear();
+    const BendingLaw bending = bending_;
     const PeriodicBox box = s.box;
     Kokkos::parallel_for(
         "cntdem::bond::init", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
@@ -44,6 +50,7 @@ class BondForces {
           normal(b, 0) = dx / l;
           normal(b, 1) = dy / l;
           normal(b, 2) = dz / l;
+          if (rippling) critical(b) = bending.critical_angle(l);  // from the rest length
         });
   }
 
@@ -66,6 +73,9 @@ class BondForces {
     auto fn = normal_force_, tw = twist_;
     auto fj = force_j_, mj = moment_j_, xc = contact_;
     auto intact = s.bond_intact;
+    auto critical = critical_angle_;
+    const bool rippling = !bending_.linear();
+    const double ratio = bending_.ratio;
     const BoxImage box(s.box);
     Kokkos::parallel_for(
         label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
@@ -103,7 +113,7 @@ class BondForces {
           bend(b, 1) = m.bend_moment.y;
           bend(b, 2) = m.bend_moment.z;
           const Vec3<double> f = ParallelBondIncremental::force_on_j(m);
-          const Vec3<double> mom = ParallelBondIncremental::moment_on_j(m);
+          const Vec3<double> mom = ParallelBondIncremental::moment_on_j(m, st, rippling ? critical(b) : -1.0, ratio);
           fj(b, 0) = f.x;
           fj(b, 1) = f.y;
           fj(b, 2) = f.z;
@@ -128,6 +138,9 @@ class BondForces {
     auto shear = shear_, bend = bend_;
     auto fn = normal_force_, tw = twist_;
     auto stiff = stiffness_;
+    auto critical = critical_angle_;
+    const bool rippling = !bending_.linear();
+    const double ratio = bending_.ratio;
     Kokkos::parallel_reduce(
         "cntdem::bond::energy", Kokkos::RangePolicy<ExecSpace>(0, static_cast<int>(fn.extent(0))),
         KOKKOS_LAMBDA(const int b, double& acc) {
@@ -137,7 +150,8 @@ class BondForces {
           m.twist_moment = tw(b);
           m.bend_moment = {bend(b, 0), bend(b, 1), bend(b, 2)};
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
-          acc += ParallelBondIncremental::energy(m, st);
+          acc += rippling ? ParallelBondIncremental::energy(m, st, critical(b), ratio)
+                          : ParallelBondIncremental::energy(m, st);
         },
         e);
     return e;
@@ -160,9 +174,12 @@ class BondForces {
   }
 
   bool mixed() const { return mixed_; }
+  const BendingLaw& bending() const { return bending_; }
 
  private:
   bool mixed_;
+  BendingLaw bending_;
+  typename S::Scalar critical_angle_;  // per bond, rad (rippling only; empty otherwise)
   typename S::Vec normal_, shear_, bend_;
   typename S::Scalar normal_force_, twist_;
   typename S::Vec force_j_, moment_j_, contact_;

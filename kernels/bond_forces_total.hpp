@@ -15,9 +15,11 @@ template <class ExecSpace>
 class BondForcesTotal {
  public:
   using S = SystemState<ExecSpace>;
-  // mixed: the bond law in float (kernels/force_precision.hpp), chosen here once.
-  explicit BondForcesTotal(const S& s, bool mixed = false)
+  // mixed: the bond law in float (kernels/force_precision.hpp), chosen here once;
+  // bending: linear, or rippling past a critical curvature (kernels/bending_law.hpp).
+  explicit BondForcesTotal(const S& s, bool mixed = false, const BendingLaw& bending = BendingLaw{})
       : mixed_(mixed),
+        bending_(bending),
         length_("cntdem::bond::reference_length", s.n_bonds),
         frame_i_("cntdem::bond::reference_frame_i", s.n_bonds),
         frame_j_("cntdem::bond::reference_frame_j", s.n_bonds),
@@ -77,6 +79,7 @@ class BondForcesTotal {
     auto energy = energy_;
     auto intact = s.bond_intact;
     const PeriodicBox box = s.box;
+    const BendingLaw bending = bending_;
     Kokkos::parallel_for(
         label, Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
           const int i = ends(b, 0), j = ends(b, 1);
@@ -95,7 +98,7 @@ class BondForcesTotal {
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};
           const BondResponse r =
               ParallelBondTotal::evaluate<T>(xi, xj, Quat<double>{q(i, 0), q(i, 1), q(i, 2), q(i, 3)},
-                                             Quat<double>{q(j, 0), q(j, 1), q(j, 2), q(j, 3)}, ref, st);
+                                             Quat<double>{q(j, 0), q(j, 1), q(j, 2), q(j, 3)}, ref, st, bending);
           // stored as force at the midpoint and moment about it, so the
           // gather's lever arms return exactly torque_j at j; at i they give
           // -torque_j - d x force_j, which equals torque_i (rotation invariance
@@ -134,9 +137,11 @@ class BondForcesTotal {
   }
 
   bool mixed() const { return mixed_; }
+  const BendingLaw& bending() const { return bending_; }
 
  private:
   bool mixed_;
+  BendingLaw bending_;
   typename S::Scalar length_;
   typename S::Quat frame_i_, frame_j_;  // (w,x,y,z): bond frame in each end's body frame
   typename S::Vec force_j_, moment_j_, contact_;

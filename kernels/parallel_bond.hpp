@@ -5,6 +5,7 @@
 // stored vectors are first carried along with the contact frame (tilt of the
 // normal, mean spin about it), then incremented from the relative motion at
 // the contact during the last step.
+#include "bending_law.hpp"
 #include "force_precision.hpp"
 #include "vec3.hpp"
 
@@ -90,6 +91,19 @@ struct ParallelBondIncremental {
   KOKKOS_INLINE_FUNCTION static Vec3<double> moment_on_j(const BondMemory& m) {
     return m.normal * m.twist_moment + m.bend_moment;
   }
+  // With a rippling bending law (kernels/bending_law.hpp): the stored bending
+  // moment stays the linear one, kn Ib times the bending angle the increments
+  // add up to, so the angle is |M_b| / (kn Ib); the moment the bond exerts is
+  // that one scaled by M(theta) / (k theta). critical_angle < 0: linear.
+  KOKKOS_INLINE_FUNCTION static double bend_angle(const BondMemory& m, const BondStiffness& s) {
+    return norm(m.bend_moment) / s.kn_bend;
+  }
+  KOKKOS_INLINE_FUNCTION static Vec3<double> moment_on_j(const BondMemory& m, const BondStiffness& s,
+                                                         double critical_angle, double ratio) {
+    if (critical_angle < 0) return moment_on_j(m);
+    const double f = BendingLaw::moment_factor(bend_angle(m, s), critical_angle, ratio);
+    return m.normal * m.twist_moment + m.bend_moment * f;
+  }
   // Elastic energy stored in the bond springs (evaluated in T).
   template <class T = double>
   KOKKOS_INLINE_FUNCTION static double energy(const BondMemory& m, const BondStiffness& s) {
@@ -98,6 +112,15 @@ struct ParallelBondIncremental {
     return static_cast<double>(T(0.5) *
                                (fn * fn / static_cast<T>(s.kn_area) + dot(sf, sf) / static_cast<T>(s.ks_area) +
                                 tw * tw / static_cast<T>(s.ks_polar) + dot(bm, bm) / static_cast<T>(s.kn_bend)));
+  }
+  // The energy with a rippling bending law (critical_angle < 0: linear).
+  KOKKOS_INLINE_FUNCTION static double energy(const BondMemory& m, const BondStiffness& s, double critical_angle,
+                                              double ratio) {
+    const double theta = critical_angle < 0 ? 0.0 : bend_angle(m, s);
+    if (!(theta > critical_angle)) return energy(m, s);
+    const double fn = m.normal_force, tw = m.twist_moment;
+    return 0.5 * (fn * fn / s.kn_area + dot(m.shear_force, m.shear_force) / s.ks_area + tw * tw / s.ks_polar) +
+           s.kn_bend * BendingLaw::rippled_energy_per_stiffness(theta, critical_angle, ratio);
   }
 };
 

@@ -15,6 +15,7 @@
 //  - E = 1/2 [kn A u1^2 + ks A (u2^2 + u3^2) + ks J th1^2 + kn Ib (th2^2 + th3^2)],
 //    which is the paper's k_n A du_n, k_s A du_s, k_s J dth_n, k_n I_b dth_s in
 //    small strain, and rigid rotations of the whole bond leave it unchanged.
+#include "bending_law.hpp"
 #include "force_precision.hpp"
 #include "parallel_bond.hpp"
 #include "vec3.hpp"
@@ -91,7 +92,8 @@ struct ParallelBondTotal {
   template <class T = double>
   KOKKOS_INLINE_FUNCTION static BondResponse evaluate(const Vec3<double>& xi, const Vec3<double>& xj,
                                                       const Quat<double>& qi, const Quat<double>& qj,
-                                                      const BondReference& ref, const BondStiffness& k) {
+                                                      const BondReference& ref, const BondStiffness& k,
+                                                      const BendingLaw& bending = BendingLaw{}) {
     const Vec3<double> d = xj - xi;
     const Quat<double> p = qi * ref.frame_i;
     Quat<double> r = qj * ref.frame_j;
@@ -105,14 +107,16 @@ struct ParallelBondTotal {
     const Vec3<double> dm = rotate_inverse(m, d);
     const Vec3<double> u{dm.x - ref.length, dm.y, dm.z};
     const Quat<double> e = r * conj(p);  // lab relative rotation, e.w = rel.w
-    return respond<T>(vec_cast<T>(d), quat_cast<T>(p), quat_cast<T>(rel), quat_cast<T>(m), quat_cast<T>(e), u, k);
+    return respond<T>(vec_cast<T>(d), quat_cast<T>(p), quat_cast<T>(rel), quat_cast<T>(m), quat_cast<T>(e), u, k,
+                      bending.linear() ? -1.0 : bending.critical_angle(ref.length), bending.ratio);
   }
 
   // The law in T from the geometry of evaluate().
   template <class T>
   KOKKOS_INLINE_FUNCTION static BondResponse respond(const Vec3<T>& d, const Quat<T>& p, const Quat<T>& rel,
                                                      const Quat<T>& m, const Quat<T>& e, const Vec3<double>& u_d,
-                                                     const BondStiffness& k) {
+                                                     const BondStiffness& k, double critical_angle = -1,
+                                                     double ripple_ratio = 1) {
     BondResponse out;
     // --- bend and twist: theta = log(rel) -----------------------------------
     const Vec3<T> v{rel.x, rel.y, rel.z};
@@ -120,8 +124,19 @@ struct ParallelBondTotal {
     T c, cp;
     log_coefficients<T>(w, s2, c, cp);
     const Vec3<T> th = v * c;
-    const Vec3<T> mom{static_cast<T>(k.ks_polar) * th.x, static_cast<T>(k.kn_bend) * th.y,
-                      static_cast<T>(k.kn_bend) * th.z};  // dE/dtheta
+    // bending past the critical angle (rippling, kernels/bending_law.hpp):
+    // dE/dtheta keeps its direction and scales by M(theta) / (k theta)
+    T bend_factor = T(1), bend_energy = T(-1);  // -1: linear, 1/2 k theta^2
+    if (critical_angle >= 0) {
+      const T tb = math::sqrt(th.y * th.y + th.z * th.z), tc = static_cast<T>(critical_angle);
+      if (tb > tc) {
+        const T r = static_cast<T>(ripple_ratio);
+        bend_factor = BendingLaw::moment_factor<T>(tb, tc, r);
+        bend_energy = static_cast<T>(k.kn_bend) * BendingLaw::rippled_energy_per_stiffness<T>(tb, tc, r);
+      }
+    }
+    const Vec3<T> mom{static_cast<T>(k.ks_polar) * th.x, static_cast<T>(k.kn_bend) * bend_factor * th.y,
+                      static_cast<T>(k.kn_bend) * bend_factor * th.z};  // dE/dtheta
     // dE/dx for rel -> rel + 1/2 (0, x) rel, i.e. for a rotation x (bond-frame
     // components) of end j relative to end i: (d theta / dx)^T mom
     const Vec3<T> g_rel = mom * (T(0.5) * c * w) + cross(v, mom) * (T(0.5) * c) +
@@ -142,7 +157,8 @@ struct ParallelBondTotal {
 
     out.strain = u_d;
     out.rotation = vec_cast<double>(th);
-    out.energy = static_cast<double>(T(0.5) * (dot(u, f) + dot(th, mom)));
+    out.energy = bend_energy < T(0) ? static_cast<double>(T(0.5) * (dot(u, f) + dot(th, mom)))
+                                    : static_cast<double>(T(0.5) * (dot(u, f) + th.x * mom.x) + bend_energy);
     out.force_j = vec_cast<double>(-fm);
     out.torque_i = vec_cast<double>(t_rel - (tau + tau_g) * T(0.5));
     out.torque_j = vec_cast<double>(-t_rel - (tau - tau_g) * T(0.5));

@@ -84,7 +84,8 @@ const char* kRunUsage =
     "trajectory.dump (LAMMPS dump for OVITO), thermo.log, run.json (run record),\n"
     "scene.toml (the scene as run), checkpoint.h5 (the last checkpoint; on a\n"
     "failure, the last good state), energy_history.png, configuration.png,\n"
-    "  force_strain.png (scenes with fracture: the pulled end's force against the strain)\n";
+    "  force_strain.png (scenes with fracture: the pulled end's force against the strain),\n"
+    "  moment_curvature.png (analysis bending: the end moment against the curvature)\n";
 
 const char* kParamsUsage =
     "usage: cntdem params [--preset NAME | --walls \"n,m n,m ...\"] [--cells N]\n"

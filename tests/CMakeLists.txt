@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
-        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture)
+        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -39,7 +39,7 @@ set_tests_properties(cli_params_reproduces_tables PROPERTIES
   PASS_REGULAR_EXPRESSION "Table 1.*2880.*25\\.4.*Table 2.*5\\.06.*10\\.17.*2\\.82.*0\\.566.*Table 3.*10\\.77.*0\\.000916.*1\\.309")
 add_test(NAME cli_effects_lists_every_effect COMMAND cntdem effects)
 set_tests_properties(cli_effects_lists_every_effect PROPERTIES
-  PASS_REGULAR_EXPRESSION "bonds - .*formulation: one of: incremental, total.*fracture - .*requires: bonds.*tensile_strength: stress in .0.01, 1000. GPa.*vdw - .*E_vdw.*skin: length in .0.1, 1000. A.*local_damping - .*local_alpha.*viscous_damping - .*viscous_rate")
+  PASS_REGULAR_EXPRESSION "bonds - .*formulation: one of: incremental, total.*fracture - .*requires: bonds.*tensile_strength: stress in .0.01, 1000. GPa.*vdw - .*E_vdw.*skin: length in .0.1, 1000. A.*local_damping - .*local_alpha.*rippling - .*requires: bonds.*critical_curvature: curvature in .0.0001, 10. 1/nm.*viscous_damping - .*viscous_rate")
 # One formatting style across the sources (.clang-format): lists the files that differ.
 add_test(NAME source_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/format.sh --check)
 set_tests_properties(source_format PROPERTIES SKIP_RETURN_CODE 77)
@@ -116,3 +116,7 @@ set_tests_properties(cli_safety PROPERTIES PASS_REGULAR_EXPRESSION "cli safety: 
 add_test(NAME cli_lammps_dump COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_lammps_dump.sh $<TARGET_FILE:cntdem>)
 set_tests_properties(cli_lammps_dump PROPERTIES PASS_REGULAR_EXPRESSION "cli lammps dump: ok" SKIP_RETURN_CODE 77
                      ENVIRONMENT "OMP_WAIT_POLICY=passive")
+# The rippling scene end to end: its picture, and the final curvature on the law's curve.
+add_test(NAME scene_bending_rippling
+  COMMAND /bin/sh -c "rm -rf '${CMAKE_BINARY_DIR}/scene_bending' && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/bending_rippling.toml' --quiet --threads 1 --out '${CMAKE_BINARY_DIR}/scene_bending' >/dev/null 2>&1; cd '${CMAKE_BINARY_DIR}/scene_bending' && test -s moment_curvature.png && python3 -c \"import json; a = json.load(open('run.json'))['analysis']; d = a['relative_difference']; print('curvature off the law by', d); assert abs(d) < 1e-3 and a['final_curvature_per_nm'] > 2 * a['critical_curvature_per_nm']\" && echo 'bending: ok'")
+set_tests_properties(scene_bending_rippling PROPERTIES PASS_REGULAR_EXPRESSION "bending: ok")

@@ -34,6 +34,7 @@ struct BondCase {
   Vec3<double> xi, xj;
   Quat<double> qi, qj;
   BondReference ref;
+  BendingLaw bending;  // linear unless a test sets rippling
 };
 
 BondCase make_case(std::mt19937& rng, const Vec3<double>& u, const Vec3<double>& phi_i, const Vec3<double>& phi_j) {
@@ -54,7 +55,7 @@ BondCase make_case(std::mt19937& rng, const Vec3<double>& u, const Vec3<double>&
 }
 
 BondResponse eval(const BondCase& c) {
-  return ParallelBondTotal::evaluate(c.xi, c.xj, c.qi, c.qj, c.ref, paper_stiffness());
+  return ParallelBondTotal::evaluate(c.xi, c.xj, c.qi, c.qj, c.ref, paper_stiffness(), c.bending);
 }
 
 // Central differences of E against every load component; tolerance relative
@@ -117,6 +118,35 @@ TEST(ParallelBondTotal, ForcesAndTorquesAreMinusGradient) {
   const double a = 100.0 * M_PI / 180.0;
   c.qj = turn(n * a + b * a, c.qj);
   expect_minus_gradient(c, 1e-6, "bent and twisted 100 degrees");
+}
+
+// With rippling (critical angle 0.05 rad, 40% of the stiffness past it) the
+// loads are still -dE, below and beyond the critical angle; below it they are
+// the linear law's to the bit.
+TEST(ParallelBondTotal, RipplingLoadsAreMinusGradient) {
+  std::mt19937 rng(23);
+  std::normal_distribution<double> nd(0, 1);
+  auto rnd = [&](double s) { return Vec3<double>{s * nd(rng), s * nd(rng), s * nd(rng)}; };
+  BendingLaw law;
+  law.critical_curvature = 0.05 / paper_mwcnt().spacing;
+  law.ratio = 0.4;
+  int rippled = 0;
+  for (int t = 0; t < 12; ++t) {
+    BondCase c = make_case(rng, rnd(0.05), rnd(t < 4 ? 0.01 : 0.3), rnd(t < 4 ? 0.01 : 0.3));
+    const BondResponse linear = eval(c);
+    c.bending = law;
+    const BondResponse r = eval(c);
+    const double bend = std::hypot(r.rotation.y, r.rotation.z);
+    if (bend > 0.05) {
+      ++rippled;
+      EXPECT_LT(r.energy, linear.energy) << "softer past the critical angle";
+    } else {
+      EXPECT_EQ(r.energy, linear.energy);
+      EXPECT_EQ(r.torque_j.x, linear.torque_j.x);
+    }
+    expect_minus_gradient(c, 1e-6, bend > 0.05 ? "rippled" : "below the critical angle");
+  }
+  EXPECT_GE(rippled, 6);
 }
 
 TEST(ParallelBondTotal, LoadsBalanceLinearAndAngularMomentum) {

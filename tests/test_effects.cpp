@@ -26,7 +26,7 @@ TEST(Effects, CatalogListsEachEffectOnceInPipelineOrder) {
   for (const auto& e : effect_catalog()) {
     EXPECT_TRUE(names.insert(e.name).second) << e.name;
     EXPECT_FALSE(e.description.empty()) << e.name;
-    if (e.point != EffectSchema::Point::Integration) {
+    if (e.in_pipeline()) {
       EXPECT_FALSE(fused_seen) << "the pipeline's effects come first";
       EXPECT_GT(e.order, last_order) << e.name;
       last_order = e.order;
@@ -42,7 +42,7 @@ TEST(Effects, CatalogListsEachEffectOnceInPipelineOrder) {
       EXPECT_FALSE(k.default_text.empty()) << e.name << "." << k.name;
     }
   }
-  for (const char* n : {"bonds", "fracture", "vdw", "local_damping", "viscous_damping"})
+  for (const char* n : {"bonds", "fracture", "rippling", "vdw", "local_damping", "viscous_damping"})
     EXPECT_TRUE(names.count(n)) << n;
   EXPECT_LT(find_effect("bonds")->order, find_effect("vdw")->order);
   EXPECT_LT(find_effect("bonds")->order, find_effect("fracture")->order);  // it reads the bond loads
@@ -143,7 +143,7 @@ TEST(SceneTypes, EveryChoiceHasOneSpellingThatReadsBack) {
   expect_names_round_trip<StageMethod>(2);
   expect_names_round_trip<Ramp>(3);
   expect_names_round_trip<DofSet>(3);
-  expect_names_round_trip<Analysis>(5);
+  expect_names_round_trip<Analysis>(6);
   expect_names_round_trip<GeneratorType>(3);  // None is "no [generator]", not a spelling
   expect_names_round_trip<ActionType>(6);
 }

@@ -277,6 +277,35 @@ def plot_force_strain(f, title, path, fracture):
     return path
 
 
+def plot_moment_curvature(title, path, bending):
+    """The moment on the tube's end against its curvature (analysis "bending"),
+    with the bending law's curve: EI kappa, and past kappa_c the reduced slope."""
+    kappa = np.array(bending.get("curvature_per_nm", []), dtype=float)
+    moment = np.array(bending.get("moment_eV", []), dtype=float)
+    if len(kappa) < 2:
+        print("plot_run: too few bending samples; moment_curvature.png not written", file=sys.stderr)
+        return None
+    ei = float(bending["bending_stiffness_eV_A"]) * 0.1  # eV nm
+    kc = float(bending.get("critical_curvature_per_nm", 0))
+    r = float(bending.get("stiffness_ratio", 1))
+    k = np.linspace(0, max(kappa.max(), 1e-12) * 1.05, 200)
+    linear = ei * k
+    law = np.where(k <= kc, linear, ei * (kc + r * (k - kc))) if bending.get("rippling") else linear
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    ax.plot(k, linear, color="0.6", lw=1, ls="--", label="linear: EI kappa")
+    if bending.get("rippling"):
+        ax.plot(k, law, color="C1", lw=1.5, label=f"rippling law: kappa_c {kc:g} 1/nm, {r:g} EI past it")
+        ax.axvline(kc, color="C1", lw=0.6, ls=":")
+    ax.plot(kappa, moment, ".", ms=3, color="C0", label="run: end moment against mean curvature")
+    ax.set_xlabel("curvature [1/nm]")
+    ax.set_ylabel("end moment [eV]")
+    ax.set_title(f"{title}: moment-curvature", fontsize="medium")
+    ax.legend(fontsize="small")
+    save_figure(fig, path, dpi=150)
+    plt.close(fig)
+    return path
+
+
 def read_record(outdir):
     try:
         with open(outdir / "run.json") as fh:
@@ -312,9 +341,13 @@ def main():
         stages = read_stages(args.outdir)
         written = [plot_energy(f, title, args.outdir / "energy_history.png", stages),
                    plot_configuration(f, title, args.outdir / "configuration.png", stages)]
-        fracture = read_record(args.outdir).get("fracture")
+        record = read_record(args.outdir)
+        fracture = record.get("fracture")
         if fracture is not None:
             written.append(plot_force_strain(f, title, args.outdir / "force_strain.png", fracture))
+        analysis = record.get("analysis") or {}
+        if analysis.get("type") == "bending":
+            written.append(plot_moment_curvature(title, args.outdir / "moment_curvature.png", analysis))
     written = [p for p in written if p is not None]
     for p in written:
         print(p)

@@ -10,7 +10,7 @@ namespace {
 
 // The registry: one line per effect, whose src/effects/<name>_effect.cpp
 // defines <name>_effect_schema().
-#define CNTDEM_EFFECTS(X) X(bonds) X(fracture) X(vdw) X(local_damping) X(viscous_damping)
+#define CNTDEM_EFFECTS(X) X(bonds) X(fracture) X(rippling) X(vdw) X(local_damping) X(viscous_damping)
 
 #define CNTDEM_DECLARE_EFFECT(name) EffectSchema name##_effect_schema();
 }  // namespace
@@ -24,9 +24,8 @@ std::vector<EffectSchema> build_catalog() {
     for (std::size_t j = 0; j < i; ++j)
       if (all[i].name == all[j].name) throw std::logic_error("effect '" + all[i].name + "' registered twice");
   // the pipeline's effects in their order, then the fused ones by name
-  using P = EffectSchema::Point;
   std::stable_sort(all.begin(), all.end(), [](const EffectSchema& a, const EffectSchema& b) {
-    const bool fa = a.point == P::Integration, fb = b.point == P::Integration;
+    const bool fa = !a.in_pipeline(), fb = !b.in_pipeline();
     if (fa != fb) return fb;
     return fa ? a.name < b.name : a.order < b.order;
   });
@@ -44,6 +43,7 @@ const char* point_text(EffectSchema::Point p) {
     case EffectSchema::Point::AfterForces: return "after the forces of each step (all loads known), before the move";
     case EffectSchema::Point::EndOfStep: return "at the end of each step, after the move";
     case EffectSchema::Point::Integration: return "inside the integration kernels (fused with the position update)";
+    case EffectSchema::Point::BondLaw: return "inside the bonds' kernels (a change to their law)";
   }
   return "";
 }

@@ -51,8 +51,9 @@ struct KeySchema {
 struct EffectSchema {
   // Where in a step the effect's kernels run (docs/extending.md, "The step"):
   // in the force evaluation, after all forces (e.g. testing bond strengths),
-  // at the end of the step, or fused into the integration kernels.
-  enum class Point { Forces, AfterForces, EndOfStep, Integration };
+  // at the end of the step, fused into the integration kernels, or inside
+  // another effect's law (rippling changes the bonds' bending law).
+  enum class Point { Forces, AfterForces, EndOfStep, Integration, BondLaw };
   std::string name;         // as listed in [scene] effects
   std::string description;  // one line
   std::string section;  // the scene table its keys live in ("" = none); a stage may override keys in [stage.<section>]
@@ -67,6 +68,10 @@ struct EffectSchema {
   // these keys (defaults included). The first effects keep typed fields in
   // Scene, read by hand, and say false.
   bool read_by_schema = true;
+
+  // Runs kernels of its own (a stage of the pipeline), rather than inside
+  // the integrators or another effect's kernels.
+  bool in_pipeline() const { return point != Point::Integration && point != Point::BondLaw; }
 
   const KeySchema* key(const std::string& name) const {
     for (const auto& k : keys)

@@ -10,7 +10,9 @@ template <class ExecSpace>
 class BondStage final : public ForceStage<ExecSpace> {
  public:
   // mixed: the spring law in float ([precision] forces = "mixed")
-  BondStage(const SystemState<ExecSpace>& s, bool mixed) : bonds_(s, mixed) {}
+  // bending: the bending law (linear, or rippling when that effect is listed)
+  BondStage(const SystemState<ExecSpace>& s, bool mixed, const BendingLaw& bending = BendingLaw{})
+      : bonds_(s, mixed, bending) {}
   std::string label() const override { return "bonds"; }
   // the incremental law integrates the relative motion over the increment
   void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) override {

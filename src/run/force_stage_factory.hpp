@@ -16,6 +16,17 @@
 
 namespace cntdem {
 
+// The bonds' bending law: rippling past a critical curvature when the scene
+// lists that effect (src/effects/rippling_effect.cpp), else linear.
+inline BendingLaw bending_law(const Scene& scene) {
+  BendingLaw law;
+  if (!scene.has("rippling")) return law;
+  const EffectParams& p = scene.effect_params.at("rippling");
+  law.critical_curvature = p.number("critical_curvature");
+  law.ratio = p.number("stiffness_ratio");
+  return law;
+}
+
 // Null when the effect has nothing to act on (bonds in a system of single
 // elements). `built`: the stages made so far, in the pipeline's order, for an
 // effect that reads another's results (fracture reads the bond loads).
@@ -26,8 +37,10 @@ std::unique_ptr<ForceStage<ExecSpace>> make_force_stage(
   const bool mixed = scene.precision.forces == ForcePrecision::Mixed;  // the laws in float
   if (effect.name == "bonds") {
     if (s.n_bonds == 0) return nullptr;
-    if (scene.bonds.formulation == BondFormulation::Total) return std::make_unique<TotalBondStage<ExecSpace>>(s, mixed);
-    return std::make_unique<BondStage<ExecSpace>>(s, mixed);
+    const BendingLaw bending = bending_law(scene);
+    if (scene.bonds.formulation == BondFormulation::Total)
+      return std::make_unique<TotalBondStage<ExecSpace>>(s, mixed, bending);
+    return std::make_unique<BondStage<ExecSpace>>(s, mixed, bending);
   }
   if (effect.name == "fracture") {
     for (const auto& st : built)

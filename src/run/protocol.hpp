@@ -33,17 +33,6 @@ inline ActionKind group_action_kind(ActionType t) {
   throw std::logic_error("group_action_kind: not a group action");
 }
 
-// How a stage's load grows over the stage: f in [0, 1] is its progress.
-inline double smooth_ramp(double f) { return 0.5 * (1.0 - std::cos(M_PI * f)); }
-inline double ramp_factor(Ramp ramp, double f) {
-  switch (ramp) {
-    case Ramp::Linear: return f;
-    case Ramp::Smooth: return smooth_ramp(f);
-    case Ramp::None: break;
-  }
-  return 1.0;
-}
-
 template <class ExecSpace>
 class Protocol {
  public:

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "analysis/bending_analysis.hpp"
 #include "analysis/ring_analysis.hpp"
 #include "analysis/vibration_report.hpp"
 #include "io/checkpoint_file.hpp"
@@ -376,6 +377,9 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::function<void(const Thermo&, const std::string&, bool)> progress;
     std::function<void(const io::CheckpointData&, const RunBookmark&, const nlohmann::json&)> save;
     std::optional<TipSeries>* tips = nullptr;
+    std::optional<BendingSeries>* bends = nullptr;
+    const Scene* scene = nullptr;
+    const HostSystem* host = nullptr;
     bool quiet = false;
     Observer(RunOutputs& o) : out(o) {}
     bool wants_frames() const override { return out.wants_frames(); }
@@ -397,6 +401,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       progress(t, c.stage->name, c.urgent);
       if (*tips && c.last_stage)
         (*tips)->add(sim.time(), sim.download().x);  // sampled at every check of the last stage
+      if (*bends) {                                  // sampled at every check of every stage
+        const TubeLayout& t = host->tubes.at(0);
+        (*bends)->add(sim.step_count(), end_moment(*scene, *host, *c.stage, c.k),
+                      chain_curvature(sim.download().x, t.first, t.count));
+      }
     }
     void checkpoint(const io::CheckpointData& d, const RunBookmark& mark, const nlohmann::json& history) override {
       save(d, mark, history);
@@ -414,6 +423,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   observer.progress = progress;
   observer.save = save_checkpoint;
   observer.tips = &tip_series;
+  auto bend_series = bending_series_for(scene, host);
+  observer.bends = &bend_series;
+  observer.scene = &scene;
+  observer.host = &host;
   observer.quiet = opts.quiet;
 
   InterruptScope interrupts;  // SIGINT/SIGTERM/SIGHUP end the loop after the current step
@@ -590,6 +603,11 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     rec["analysis"] = beam_analysis(scene, host, hs);
   } else if (tip_series) {
     rec["analysis"] = vibration_record(scene, host, *tip_series);
+  } else if (bend_series) {
+    // the moment after the last stage's last step (the samples end at its last check)
+    const std::size_t ran = std::min(stages.size(), scene.stages.size());
+    const double m_end = ran ? end_moment(scene, host, scene.stages[ran - 1], stages[ran - 1].value("steps", 0L)) : 0.0;
+    rec["analysis"] = bending_record(scene, host, *bend_series, hs.x, m_end);
   }
   if (stop_signal) {
     const std::string name = InterruptScope::name(stop_signal);

@@ -401,9 +401,9 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
     dynamics_ = &leapfrog_;
   integrator_ = dynamics_;
   // the pipeline: the scene's effects that run kernels of their own, in the
-  // catalog's order (damping runs fused into the integrators)
+  // catalog's order (damping runs fused into the integrators, rippling inside the bonds' kernels)
   for (const auto& effect : effect_catalog()) {
-    if (effect.point == EffectSchema::Point::Integration || !scene.has(effect.name)) continue;
+    if (!effect.in_pipeline() || !scene.has(effect.name)) continue;
     auto st = make_force_stage(effect, s_, scene, host, stages_);
     if (!st) continue;
     if (auto* v = dynamic_cast<VdwStage<ExecSpace>*>(st.get())) vdw_ = v;

@@ -13,7 +13,9 @@ template <class ExecSpace>
 class TotalBondStage final : public ForceStage<ExecSpace> {
  public:
   // mixed: the bond law in float ([precision] forces = "mixed")
-  TotalBondStage(const SystemState<ExecSpace>& s, bool mixed) : bonds_(s, mixed) {}
+  // bending: the bending law (linear, or rippling when that effect is listed)
+  TotalBondStage(const SystemState<ExecSpace>& s, bool mixed, const BendingLaw& bending = BendingLaw{})
+      : bonds_(s, mixed, bending) {}
   std::string label() const override { return "bonds"; }
   // Nothing is integrated: the increment time is not needed.
   void compute(const SystemState<ExecSpace>& s, const StepContext&, KernelTimers& timers) override {

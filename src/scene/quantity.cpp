@@ -28,6 +28,8 @@ const UnitTable& table(Dimension d) {
   // stress: internal eV/A^3; 1 GPa = 1e9 J/m^3 = 1e9 / (e * 1e30) eV/A^3 (1 eV/A^3 = 160.2 GPa)
   constexpr double GPa = constants::eV_A3_per_GPa;
   static const UnitTable pressure{{"GPa", GPa}, {"MPa", 1e-3 * GPa}, {"eV/A^3", 1.0}, {"eV/Å^3", 1.0}};
+  // curvature: internal 1/A
+  static const UnitTable curvature{{"1/A", 1.0}, {"1/Å", 1.0}, {"1/nm", 0.1}, {"1/um", 1e-4}, {"1/µm", 1e-4}};
   switch (d) {
     case Dimension::Length: return length;
     case Dimension::Time: return time;
@@ -38,6 +40,7 @@ const UnitTable& table(Dimension d) {
     case Dimension::Moment: return moment;
     case Dimension::Rate: return rate;
     case Dimension::Pressure: return pressure;
+    case Dimension::Curvature: return curvature;
   }
   return length;
 }
@@ -62,6 +65,7 @@ const char* dimension_name(Dimension d) {
     case Dimension::Moment: return "moment";
     case Dimension::Rate: return "rate";
     case Dimension::Pressure: return "stress";
+    case Dimension::Curvature: return "curvature";
   }
   return "quantity";
 }

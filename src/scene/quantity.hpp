@@ -7,7 +7,7 @@
 
 namespace cntdem {
 
-enum class Dimension { Length, Time, Energy, Force, Velocity, AngularVelocity, Moment, Rate, Pressure };
+enum class Dimension { Length, Time, Energy, Force, Velocity, AngularVelocity, Moment, Rate, Pressure, Curvature };
 
 // Units accepted for a dimension, e.g. "A, nm, um" (for error messages).
 std::string allowed_units(Dimension d);

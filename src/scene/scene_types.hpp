@@ -4,6 +4,7 @@
 // compares strings. Each enum's spellings live in one table (Names<E>), which
 // the reader's allowed values, the error messages and the run record use.
 // Host-only: no Kokkos here.
+#include <cmath>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -78,6 +79,16 @@ CNTDEM_NAMES(StageMethod, {StageMethod::Dynamics, "dynamics"}, {StageMethod::Fir
 // [[stage.action]] ramp: how a load or prescribed motion grows over its stage
 enum class Ramp { None, Linear, Smooth };
 CNTDEM_NAMES(Ramp, {Ramp::None, "none"}, {Ramp::Linear, "linear"}, {Ramp::Smooth, "smooth"});
+// How a stage's load grows over the stage: f in [0, 1] is its progress.
+inline double smooth_ramp(double f) { return 0.5 * (1.0 - std::cos(M_PI * f)); }
+inline double ramp_factor(Ramp ramp, double f) {
+  switch (ramp) {
+    case Ramp::Linear: return f;
+    case Ramp::Smooth: return smooth_ramp(f);
+    case Ramp::None: break;
+  }
+  return 1.0;
+}
 
 // [[stage.action]] dofs of a fix
 enum class DofSet { All, Translation, Rotation };
@@ -87,9 +98,9 @@ constexpr int dof_mask(DofSet d) {
 }
 
 // [scene] analysis
-enum class Analysis { None, Ring, TubePair, Beam, Vibration };
+enum class Analysis { None, Ring, TubePair, Beam, Vibration, Bending };
 CNTDEM_NAMES(Analysis, {Analysis::None, "none"}, {Analysis::Ring, "ring"}, {Analysis::TubePair, "tube_pair"},
-             {Analysis::Beam, "beam"}, {Analysis::Vibration, "vibration"});
+             {Analysis::Beam, "beam"}, {Analysis::Vibration, "vibration"}, {Analysis::Bending, "bending"});
 
 // [generator] type
 enum class GeneratorType { None, Film, Bundle, Agglomerate };
