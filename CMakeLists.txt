@@ -51,6 +51,7 @@ add_library(cntdem_params STATIC
   src/params/quadrature.cpp
   src/params/vdw_integrals.cpp
   src/params/vdw_eq2_table.cpp
+  src/params/substrate_law.cpp
   src/params/chirality.cpp
   src/params/tube_params.cpp
   src/params/params_report.cpp
@@ -74,6 +75,7 @@ add_library(cntdem_scene STATIC
   src/effects/bonds_effect.cpp
   src/effects/fracture_effect.cpp
   src/effects/rippling_effect.cpp
+  src/effects/substrate_effect.cpp
   src/effects/vdw_effect.cpp
   src/effects/local_damping_effect.cpp
   src/effects/viscous_damping_effect.cpp

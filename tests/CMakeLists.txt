@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
-        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling)
+        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -39,7 +39,7 @@ set_tests_properties(cli_params_reproduces_tables PROPERTIES
   PASS_REGULAR_EXPRESSION "Table 1.*2880.*25\\.4.*Table 2.*5\\.06.*10\\.17.*2\\.82.*0\\.566.*Table 3.*10\\.77.*0\\.000916.*1\\.309")
 add_test(NAME cli_effects_lists_every_effect COMMAND cntdem effects)
 set_tests_properties(cli_effects_lists_every_effect PROPERTIES
-  PASS_REGULAR_EXPRESSION "bonds - .*formulation: one of: incremental, total.*fracture - .*requires: bonds.*tensile_strength: stress in .0.01, 1000. GPa.*vdw - .*E_vdw.*skin: length in .0.1, 1000. A.*local_damping - .*local_alpha.*rippling - .*requires: bonds.*critical_curvature: curvature in .0.0001, 10. 1/nm.*viscous_damping - .*viscous_rate")
+  PASS_REGULAR_EXPRESSION "bonds - .*formulation: one of: incremental, total.*fracture - .*requires: bonds.*tensile_strength: stress in .0.01, 1000. GPa.*vdw - .*E_vdw.*skin: length in .0.1, 1000. A.*substrate - .*E_substrate.*normal: one of: .z, -z.*local_damping - .*local_alpha.*rippling - .*requires: bonds.*critical_curvature: curvature in .0.0001, 10. 1/nm.*viscous_damping - .*viscous_rate")
 # One formatting style across the sources (.clang-format): lists the files that differ.
 add_test(NAME source_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/format.sh --check)
 set_tests_properties(source_format PROPERTIES SKIP_RETURN_CODE 77)

@@ -10,6 +10,7 @@
 #include "run/bond_stage.hpp"
 #include "run/force_stage.hpp"
 #include "run/fracture_stage.hpp"
+#include "run/substrate_stage.hpp"
 #include "run/total_bond_stage.hpp"
 #include "run/vdw_stage.hpp"
 #include "scene/scene.hpp"
@@ -51,6 +52,7 @@ std::unique_ptr<ForceStage<ExecSpace>> make_force_stage(
     const TubeParams& p = host.types.at(0);
     return std::make_unique<VdwStage<ExecSpace>>(s, scene, p, vdw_neighbor_params(scene, p));
   }
+  if (effect.name == "substrate") return std::make_unique<SubstrateStage<ExecSpace>>(s, scene, host);
   throw std::logic_error("effect '" + effect.name + "' runs in the force evaluation but has no force stage");
 }
 
