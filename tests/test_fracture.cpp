@@ -14,6 +14,7 @@
 
 #include "backend_harness.hpp"
 #include "bond_strength.hpp"
+#include "h5_read.hpp"
 #include "paper_scene.hpp"
 #include "params/constants.hpp"
 #include "run/fracture_stage.hpp"
@@ -222,4 +223,15 @@ TEST(FractureRun, BreakIsLoggedInThermoLogAndRunRecord) {
   EXPECT_NE(log.find("broke in tension", at), std::string::npos);
   EXPECT_EQ(log.find("# fracture:", at + 1), std::string::npos) << "one break, one line";
   EXPECT_GT(rec["final"]["released_energy_eV"].get<double>(), 0);
+  // the trajectory's connectivity loses the bond from the frame of its step on (a frame at
+  // step S holds the forces of x(S), whose evaluation tested the bonds)
+  using cntdem::testing::Id;
+  Id file{H5Fopen((dir + "/trajectory.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  ASSERT_GE(file, 0);
+  const auto steps = cntdem::testing::read<long>(file, "/connectivity/bonds/step", H5T_NATIVE_LONG);
+  const auto v = cntdem::testing::read<long>(file, "/connectivity/bonds/value", H5T_NATIVE_LONG);
+  const std::size_t nb = v.size() / steps.size() / 2, bond = b["bond"].get<std::size_t>();
+  for (std::size_t f = 0; f < steps.size(); ++f)
+    EXPECT_EQ(v[2 * (f * nb + bond)], steps[f] >= b["step"].get<long>() ? -1 : static_cast<long>(bond))
+        << "frame at step " << steps[f];
 }

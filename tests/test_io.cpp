@@ -5,6 +5,7 @@
 #include "io/lammps_dump.hpp"
 #include "io/thermo_log.hpp"
 #include "io/xdmf_writer.hpp"
+#include "h5_read.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -20,37 +21,14 @@
 
 namespace fs = std::filesystem;
 using namespace cntdem::io;
+using cntdem::testing::dims;
+using cntdem::testing::Id;
+using cntdem::testing::read;
 
 namespace {
 
 constexpr std::size_t kN = 5;
 constexpr double kPi = 3.14159265358979323846;
-
-// Closes an HDF5 id of any kind at scope exit.
-struct Id {
-  hid_t id;
-  ~Id() {
-    if (id >= 0) H5Idec_ref(id);
-  }
-  operator hid_t() const { return id; }
-};
-
-std::vector<hsize_t> dims(hid_t file, const char* path) {
-  Id d{H5Dopen2(file, path, H5P_DEFAULT)};
-  Id s{H5Dget_space(d)};
-  std::vector<hsize_t> out(static_cast<std::size_t>(H5Sget_simple_extent_ndims(s)));
-  H5Sget_simple_extent_dims(s, out.data(), nullptr);
-  return out;
-}
-
-template <class T>
-std::vector<T> read(hid_t file, const char* path, hid_t mem_type) {
-  Id d{H5Dopen2(file, path, H5P_DEFAULT)};
-  Id s{H5Dget_space(d)};
-  std::vector<T> out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(s)));
-  EXPECT_GE(H5Dread(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), 0) << path;
-  return out;
-}
 
 std::string string_attr(hid_t file, const char* obj, const char* name) {
   Id a{H5Aopen_by_name(file, obj, name, H5P_DEFAULT, H5P_DEFAULT)};
@@ -244,6 +222,35 @@ TEST_F(IoTest, H5mdLayoutAndValues) {
   }
   EXPECT_EQ(string_attr(file, "/parameters/scene", "scene_name"), "unit test");
   EXPECT_EQ(string_attr(file, "/parameters/scene", "git_hash"), "abc123");
+}
+
+// With bonds that can break, /connectivity/bonds is H5MD time-dependent: one
+// row per bond and frame, (-1, -1) for a broken bond, the particles' step and time.
+TEST_F(IoTest, H5mdConnectivityFollowsBrokenBonds) {
+  StaticData d = make_static();
+  d.bonds_change = true;
+  {
+    H5mdWriter h5(h5_path().string(), d);
+    const int intact[3][2] = {{1, 1}, {1, 0}, {1, 0}};
+    for (int f = 0; f < 3; ++f) {
+      FrameData fd(f);
+      fd.frame.bond_intact = intact[f];
+      h5.write_frame(fd.frame);
+    }
+    FrameData fd(3);
+    EXPECT_THROW(h5.write_frame(fd.frame), std::invalid_argument);  // no flags: refused, not guessed
+  }
+  Id file{H5Fopen(h5_path().string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)};
+  ASSERT_GE(file, 0);
+  EXPECT_EQ(dims(file, "/connectivity/bonds/value"), (std::vector<hsize_t>{3, 2, 2}));
+  EXPECT_EQ(read<long>(file, "/connectivity/bonds/value", H5T_NATIVE_LONG),
+            (std::vector<long>{0, 1, 1, 2, 0, 1, -1, -1, 0, 1, -1, -1}));
+  EXPECT_EQ(read<long>(file, "/connectivity/bonds/step", H5T_NATIVE_LONG),
+            read<long>(file, "/particles/tubes/position/step", H5T_NATIVE_LONG));
+  Id a{H5Aopen_by_name(file, "/connectivity/bonds/value", "fill_value", H5P_DEFAULT, H5P_DEFAULT)};
+  long fill = 0;
+  ASSERT_GE(H5Aread(a, H5T_NATIVE_LONG, &fill), 0);
+  EXPECT_EQ(fill, -1);
 }
 
 TEST_F(IoTest, XdmfNamesH5FileAndFrames) {

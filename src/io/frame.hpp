@@ -16,6 +16,7 @@ struct StaticData {
   std::vector<double> radius;                // element radius R (vdW cutoff radius), Angstrom
   std::vector<double> tube_radius;           // physical tube radius r, Angstrom
   std::vector<std::array<long, 2>> bonds;    // element id pairs
+  bool bonds_change = false;                 // bonds may break (fracture): the connectivity is written per frame
   std::array<double, 3> box_lo{}, box_hi{};  // the box (or the bounding box when none is set), Angstrom
   std::array<bool, 3> periodic{};            // periodic directions of the box
   std::string scene_text;                    // resolved scene file text (TOML)
@@ -31,6 +32,7 @@ struct Frame {
   const double* orientation = nullptr;       // n*4, quaternion (w,x,y,z)
   const double* angular_velocity = nullptr;  // n*3, rad/ps
   const double* force = nullptr;             // n*3, eV/Angstrom
+  const int* bond_intact = nullptr;          // n_bonds flags (1 intact, 0 broken), when bonds_change
 };
 
 }  // namespace cntdem::io

@@ -61,7 +61,9 @@ struct H5mdWriter::Impl {
   Handle file;                         // declared first: closed last
   Handle step, time;                   // shared by all particle elements via hard links
   std::vector<Handle> element_values;  // one per kElements entry
-  Handle observables_group;            // created on first write_observables
+  Handle bonds_value;                  // the time-dependent connectivity's value (bonds_change)
+  std::vector<std::array<long, 2>> bonds, bonds_now;
+  Handle observables_group;  // created on first write_observables
   std::map<std::string, Series> observables;
   std::vector<double> axis;
 
@@ -221,7 +223,22 @@ struct H5mdWriter::Impl {
 
   void write_connectivity(const StaticData& d) {
     group("/connectivity");
-    Handle bonds = dataset("/connectivity/bonds", H5T_STD_I64LE, H5T_NATIVE_LONG, {d.bonds.size(), 2}, d.bonds.data());
+    Handle bonds;
+    if (d.bonds_change) {
+      // Bonds can break: H5MD's time-dependent connectivity, sampled with the
+      // particles (step and time are theirs, hard-linked); a broken bond's
+      // row is (-1, -1), the fill value, so every frame has the same shape.
+      bonds = group("/connectivity/bonds");
+      check(H5Lcreate_hard(step, ".", bonds, "step", H5P_DEFAULT, H5P_DEFAULT), "link /connectivity/bonds/step");
+      check(H5Lcreate_hard(time, ".", bonds, "time", H5P_DEFAULT, H5P_DEFAULT), "link /connectivity/bonds/time");
+      bonds_value = extendable("/connectivity/bonds/value", H5T_STD_I64LE, {d.bonds.size(), 2}, 1);
+      const long fill = -1;
+      attribute(bonds_value, "fill_value", H5T_STD_I64LE, H5T_NATIVE_LONG, {}, &fill);
+      this->bonds = d.bonds;
+      bonds_now.resize(d.bonds.size());
+    } else {
+      bonds = dataset("/connectivity/bonds", H5T_STD_I64LE, H5T_NATIVE_LONG, {d.bonds.size(), 2}, d.bonds.data());
+    }
     // H5MD 1.1 asks for an object reference to the particles group here
     // (h5py: f[f['/connectivity/bonds'].attrs['particles_group']]).
     hobj_ref_t ref;
@@ -305,6 +322,12 @@ void H5mdWriter::write_frame(const Frame& f) {
 
   for (std::size_t i = 0; i < m.element_values.size(); ++i)
     m.append(m.element_values[i], H5T_NATIVE_DOUBLE, m.frames, {m.n, kElements[i].dim}, data[i]);
+  if (m.bonds_value.valid()) {
+    if (!f.bond_intact) throw std::invalid_argument("H5mdWriter: Frame.bond_intact is null but bonds can break");
+    for (std::size_t b = 0; b < m.bonds.size(); ++b)
+      m.bonds_now[b] = f.bond_intact[b] ? m.bonds[b] : std::array<long, 2>{-1, -1};
+    m.append(m.bonds_value, H5T_NATIVE_LONG, m.frames, {m.bonds.size(), 2}, m.bonds_now.data());
+  }
   m.append(m.step, H5T_NATIVE_LONG, m.frames, {}, &f.step);
   m.append(m.time, H5T_NATIVE_DOUBLE, m.frames, {}, &f.time);
   ++m.frames;
@@ -343,6 +366,7 @@ void H5mdWriter::close() {
   m.observables.clear();
   m.observables_group.reset();
   m.element_values.clear();
+  m.bonds_value.reset();
   m.step.reset();
   m.time.reset();
   m.check(H5Fclose(m.file.release()), "close file");

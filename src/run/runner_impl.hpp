@@ -317,6 +317,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       st.radius = host.radius;
       st.tube_radius = host.tube_radius;
       for (const auto& b : host.bonds) st.bonds.push_back({b[0], b[1]});
+      st.bonds_change = scene.has("fracture") && !host.bonds.empty();
       st.scene_text = scene.text;
       st.scene_name = scene.name;
       st.program_version = program_version();
@@ -393,6 +394,12 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       fr.orientation = hs.q.data();
       fr.angular_velocity = hs.omega.data();
       fr.force = hs.force.data();
+      std::vector<int> intact;
+      if (out.statics.bonds_change) {  // the connectivity as it is now
+        auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sim.state().bond_intact);
+        intact.assign(m.data(), m.data() + m.extent(0));
+        fr.bond_intact = intact.data();
+      }
       for (auto& w : out.writers) w->frame(fr);
     }
     void check(const Simulation<ExecSpace>& sim, const Thermo& t, const LoopCheck& c) override {
