@@ -25,6 +25,7 @@
 // round-off. That needs every participant of an active term in each other's rows: the neighbour
 // list is built with the reach list_cutoff() (> the law's cutoff), checked at run time.
 #include "neighbor_list.hpp"
+#include "virial.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -200,6 +201,41 @@ class VdwMulti {
           energy(k) = e;
           count(k) = nc;
         });
+  }
+
+  // The virial of the terms at the current positions (after compute(), whose
+  // tangents it reuses): for the term (k; i) with d = x_k - x_i and the line
+  // tau_i, -(dE/dd (x) d + dE/dtau (x) tau), each term once, as its observer k.
+  Tensor3 virial(const S& s, const NeighborList<ExecSpace>& nl) const {
+    Kokkos::View<double* [9], mem> w("cntdem::vdw::virial", s.n);
+    auto x = s.x;
+    auto fragment = s.fragment, chain_pos = s.chain_pos;
+    auto offsets = nl.offsets();
+    auto nb = nl.neighbors();
+    auto tau = tau_;
+    auto inv_q = inv_q_;
+    const Law law = law_;
+    const PeriodicBox box = s.box;
+    const int excl = excl_;
+    Kokkos::parallel_for(
+        "cntdem::vdw::multi_virial", policy(0, s.n), KOKKOS_LAMBDA(const int k) {
+          for (NeighborOffset r = offsets(k); r < offsets(k + 1); ++r) {
+            const int i = nb(r);
+            if (fragment(i) == fragment(k)) {
+              const int di = chain_pos(i) - chain_pos(k);
+              if ((di < 0 ? -di : di) < excl) continue;
+            }
+            const Vec3<double> d =
+                box.minimum_image(Vec3<double>{x(k, 0) - x(i, 0), x(k, 1) - x(i, 1), x(k, 2) - x(i, 2)});
+            const Vec3<double> t{tau(i, 0), tau(i, 1), tau(i, 2)};
+            double E;
+            Vec3<double> gd, gt;
+            if (!vdw_multi_term(law, d, t, inv_q(i), E, gd, gt)) continue;
+            add_virial_row(w, k, gd * -1.0, d);
+            add_virial_row(w, k, gt * -1.0, t);
+          }
+        });
+    return sum_virial_rows<ExecSpace>(w, "cntdem::vdw::virial_sum");
   }
 
   void check_overflow() const {

@@ -21,6 +21,7 @@
 #include "neighbor_list.hpp"
 #include "periodic_box.hpp"
 #include "vdw_law.hpp"
+#include "virial.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -94,6 +95,8 @@ class VdwNearest {
     auto energy = energy_;
     auto needed = needed_;
     auto mark = mark_;
+    auto vir = virial_;
+    const bool want_virial = virial_.extent(0) > 0;
     const int cap = capacity_;
     const Law law = law_;
     const BoxImage box(s.box);
@@ -103,6 +106,7 @@ class VdwNearest {
           const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
           int nc = 0;
           double e = 0, fx = 0, fy = 0, fz = 0;
+          double w[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // the choices' virial, -h d (x) d
           int best = -1;
           NeighborOffset best_k = 0;
           double best_r2 = 0, best_dx = 0, best_dy = 0, best_dz = 0;  // d = x_best - x_i
@@ -117,6 +121,11 @@ class VdwNearest {
               fy += h * best_dy;
               fz += h * best_dz;
               e += 0.5 * V;
+              if (want_virial) {
+                const double d[3] = {best_dx, best_dy, best_dz};
+                for (int a = 0; a < 3; ++a)
+                  for (int b = 0; b < 3; ++b) w[3 * a + b] -= h * d[a] * d[b];
+              }
               const int back = NeighborPairInfo::reverse_position(info(best_k));
               if (back != NeighborPairInfo::no_reverse())
                 mark(offsets(best) + back) = static_cast<unsigned char>(nc + 1);
@@ -155,8 +164,15 @@ class VdwNearest {
           own(i, 1) = fy;
           own(i, 2) = fz;
           energy(i) = e;
+          if (want_virial)
+            for (int c = 0; c < 9; ++c) vir(i, c) = w[c];
         });
   }
+
+  // From now on pass 1 also keeps each element's virial (the stress).
+  void enable_virial(const int n) { virial_ = Kokkos::View<double* [9], mem>("cntdem::vdw::virial", n); }
+  // The virial of the last pass 1 (enable_virial() first).
+  Tensor3 virial() const { return sum_virial_rows<ExecSpace>(virial_, "cntdem::vdw::virial_sum"); }
 
   // Pass 2: force(i) += own choices + reactions from the neighbours that chose i
   // (in row order), clearing their marks for the next step.
@@ -230,6 +246,7 @@ class VdwNearest {
   Kokkos::View<double* [3], mem> own_force_;  // per element: the sum of its choices' forces, in choice order
   Kokkos::View<double*, mem> energy_;
   Kokkos::View<int, mem> overflow_, needed_;
+  Kokkos::View<double* [9], mem> virial_;  // per element, when the stress is wanted
   Kokkos::View<unsigned char*, mem>
       mark_;  // per list entry: 1 + the choice slot of the neighbour that chose this element
 };

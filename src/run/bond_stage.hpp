@@ -2,6 +2,7 @@
 // The bonds effect with the incremental (PFC3D) formulation: the bond
 // memory is integrated from the relative motion over each step's increment.
 #include "bond_forces.hpp"
+#include "bond_virial.hpp"
 #include "run/force_stage.hpp"
 
 namespace cntdem {
@@ -20,6 +21,10 @@ class BondStage final : public ForceStage<ExecSpace> {
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
+  bool virial(const SystemState<ExecSpace>& s, Tensor3& w) const override {
+    w += bond_virial(s, bonds_.force_on_j());
+    return true;
+  }
   std::optional<BondLoads<ExecSpace>> bond_loads() const override {
     return BondLoads<ExecSpace>{bonds_.force_on_j(), bonds_.moment_on_j(), {}};
   }

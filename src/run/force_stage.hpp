@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "system_state.hpp"
+#include "virial.hpp"
 #include "run/kernel_timers.hpp"
 #include "run/state_registry.hpp"
 
@@ -48,6 +49,11 @@ class ForceStage {
   virtual bool before_forces(const SystemState<ExecSpace>&, const StepContext&, KernelTimers&) { return false; }
   virtual bool after_forces(const SystemState<ExecSpace>&, const StepContext&, KernelTimers&) { return false; }
   virtual bool end_of_step(const SystemState<ExecSpace>&, const StepContext&, KernelTimers&) { return false; }
+  // The stress: enable_virial() before the run asks the stage to keep what
+  // its virial needs; virial() adds -dE/d(eps) of the last compute (at its
+  // positions) to w (kernels/virial.hpp) and says whether it has one.
+  virtual void enable_virial() {}
+  virtual bool virial(const SystemState<ExecSpace>&, Tensor3&) const { return false; }
   // The energy terms of the last compute, by the schema's names ("bond" -> E_bond).
   virtual std::vector<std::pair<std::string, double>> energies() const = 0;
   // A run-time check after a checked step (throws with the reason), and what

@@ -34,6 +34,7 @@ class RunWriter {
 inline std::vector<std::string> thermo_columns(const Thermo& t) {
   std::vector<std::string> c{"time[ps]"};
   for (const auto& [name, e] : t.energies) c.push_back("E_" + name + "[eV]");
+  for (const auto& x : t.extras) c.push_back(x.name + "[" + x.unit + "]");
   for (const char* rest :
        {"E_kin_trans[eV]", "E_kin_rot[eV]", "E_total[eV]", "F_max[eV/A]", "F_rms[eV/A]", "M_max[eV]"})
     c.push_back(rest);
@@ -42,6 +43,7 @@ inline std::vector<std::string> thermo_columns(const Thermo& t) {
 inline std::vector<double> thermo_values(const Thermo& t) {
   std::vector<double> v{t.time};
   for (const auto& [name, e] : t.energies) v.push_back(e);
+  for (const auto& x : t.extras) v.push_back(x.value);
   for (double x : {t.obs.kinetic_translational, t.obs.kinetic_rotational, t.total(), t.obs.max_residual_force,
                    t.obs.rms_residual_force, t.obs.max_residual_torque})
     v.push_back(x);
@@ -66,6 +68,7 @@ class H5mdRunWriter final : public RunWriter {
     obs.push_back({"kinetic_energy", t.kinetic()}), units.push_back("eV");
     obs.push_back({"total_energy", t.total()}), units.push_back("eV");
     obs.push_back({"max_residual_force", t.obs.max_residual_force}), units.push_back("eV Angstrom-1");
+    for (const auto& x : t.extras) obs.push_back({x.name, x.value}), units.push_back(x.unit);
     h5_.write_observables(t.step, t.time, obs, units);
   }
   void finish() override {

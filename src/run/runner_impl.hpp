@@ -123,6 +123,7 @@ struct RunOutputs {
 inline nlohmann::json thermo_json(const Thermo& t) {
   nlohmann::json j = {{"step", t.step}, {"time_ps", t.time}};
   for (const auto& [name, e] : t.energies) j[name + "_energy_eV"] = e;
+  for (const auto& x : t.extras) j[x.name + "_" + x.unit] = x.value;
   j["kinetic_energy_eV"] = t.kinetic();
   j["total_energy_eV"] = t.total();
   j["max_residual_force_eV_per_A"] = t.obs.max_residual_force;

@@ -17,6 +17,7 @@
 #include "io/checkpoint_file.hpp"
 #include "observables.hpp"
 #include "run/fault_injection.hpp"
+#include "params/constants.hpp"
 #include "run/force_stage.hpp"
 #include "run/force_stage_factory.hpp"
 #include "run/integrators.hpp"
@@ -34,10 +35,18 @@ namespace cntdem {
 // Energies and health at one step, measured between the force evaluation and
 // the position update (x and F at time t; velocities at t - dt/2 for leapfrog,
 // at t for velocity Verlet).
+// A thermo quantity besides the energies (the stress components): thermo.log
+// column "<name>[<unit>]", H5MD observable <name>, run.json "<name>_<unit>".
+struct ThermoExtra {
+  std::string name, unit;
+  double value = 0;
+};
+
 struct Thermo {
   long step = 0;
   double time = 0;                                       // ps
   std::vector<std::pair<std::string, double>> energies;  // the pipeline's energy terms, in its order ("bond", "vdw")
+  std::vector<ThermoExtra> extras;                       // after the energies' columns (the stress, when asked for)
   Observables obs;
   double torque_scale = 0;  // 1/R: counts a residual torque M as a force M/R
   double kinetic() const { return obs.kinetic_translational + obs.kinetic_rotational; }
@@ -151,8 +160,16 @@ class Simulation {
     Thermo t;
     for (const auto& st : stages_)
       for (const auto& name : find_effect(st->label())->energies) t.energies.push_back({name, 0.0});
+    if (stress_on_) t.extras = stress_extras(Tensor3{});
     return t;
   }
+  // The virial stress of the whole system at the last force evaluation,
+  // sigma = -(sum m v v + W) / V with W = -dE/d(eps) of every effect
+  // (kernels/virial.hpp), eV/A^3, tension positive; its symmetric part
+  // (the bonds' couples make W slightly asymmetric). Needs the stress on.
+  Tensor3 stress() const;
+  bool stress_on() const { return stress_on_; }
+  double box_volume() const;
   bool minimizing() const { return integrator_ == &fire_; }
   const FireController& fire() const { return fire_.controller(); }
   std::vector<std::string> pipeline() const {
@@ -363,6 +380,8 @@ class Simulation {
   long step_ = 0;
   double time_ = 0;
   long forces_step_ = -1;
+  bool stress_on_ = false;  // [output] stress, or a stage that deforms the box
+  static std::vector<ThermoExtra> stress_extras(const Tensor3& sigma);
   double last_move_dt_ = 0;  // the step of the last position update (0 before any)
   std::vector<std::unique_ptr<ForceStage<ExecSpace>>> stages_;
   const ForceStage<ExecSpace>* bonds_ = nullptr;
@@ -417,6 +436,9 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
     spacing = std::min(spacing, p.spacing);
     dt_undamped_ = std::min(dt_undamped_, p.dt_critical);
   }
+  stress_on_ = scene.output.stress;
+  if (stress_on_)
+    for (auto& st : stages_) st->enable_virial();
   check_mixed_precision(scene, host, dt_, dt_undamped_);  // refuses what float laws cannot resolve
   torque_scale_ = 1.0 / rmin;
   guard_speed_ = spacing / dt_undamped_;
@@ -447,7 +469,46 @@ auto Simulation<ExecSpace>::thermo() -> Thermo {
     for (const auto& e : st->energies()) t.energies.push_back(e);
   t.obs = measure(s_);
   t.torque_scale = torque_scale_;
+  if (stress_on_) t.extras = stress_extras(stress());
   return t;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::box_volume() const -> double {
+  double V = 1;
+  for (int c = 0; c < 3; ++c) V *= s_.box.periodic[c] ? s_.box.length[c] : host_.box.hi[c] - host_.box.lo[c];
+  return V;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::stress() const -> Tensor3 {
+  Tensor3 w;
+  for (const auto& st : stages_) st->virial(s_, w);
+  // the translational kinetic part, sum m v v
+  Kokkos::View<double* [9], typename S::mem_space> k("cntdem::stress::kinetic", s_.n);
+  auto v = s_.v;
+  auto m = s_.mass;
+  Kokkos::parallel_for(
+      "cntdem::stress::kinetic", Kokkos::RangePolicy<ExecSpace>(0, s_.n), KOKKOS_LAMBDA(const int i) {
+        const Vec3<double> vi{v(i, 0), v(i, 1), v(i, 2)};
+        add_virial_row(k, i, vi * m(i), vi);
+      });
+  w += sum_virial_rows<ExecSpace>(k, "cntdem::stress::kinetic_sum");
+  const double V = box_volume();
+  Tensor3 sigma;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) sigma.v[3 * a + b] = -0.5 * (w.v[3 * a + b] + w.v[3 * b + a]) / V;
+  return sigma;
+}
+
+template <class ExecSpace>
+auto Simulation<ExecSpace>::stress_extras(const Tensor3& sigma) -> std::vector<ThermoExtra> {
+  constexpr double GPa = constants::GPa_per_eV_A3;
+  const char* names[6] = {"stress_xx", "stress_yy", "stress_zz", "stress_xy", "stress_xz", "stress_yz"};
+  const int at[6] = {0, 4, 8, 1, 2, 5};
+  std::vector<ThermoExtra> out;
+  for (int k = 0; k < 6; ++k) out.push_back({names[k], "GPa", sigma.v[at[k]] * GPa});
+  return out;
 }
 
 template <class ExecSpace>

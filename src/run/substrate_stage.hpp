@@ -95,7 +95,27 @@ class SubstrateStage final : public ForceStage<ExecSpace> {
   }
   std::string label() const override { return "substrate"; }
   void compute(const S& s, const StepContext& step, KernelTimers& timers) override {
+    time_ = step.time;
     timers.time("substrate::forces", [&] { apply_substrate(s, law_, wall_, step.time, energy_); });
+  }
+  // The wall is fixed while the system is strained: only the normal-normal
+  // component, F_a (x_a - height) = -dV/dH H per element.
+  bool virial(const S& s, Tensor3& w) const override {
+    auto x = s.x;
+    const auto l = law_;
+    const SubstrateWall wl = wall_;
+    const double t = time_;
+    double sum = 0;
+    Kokkos::parallel_reduce(
+        "cntdem::substrate::virial", Kokkos::RangePolicy<ExecSpace>(0, s.n),
+        KOKKOS_LAMBDA(const int i, double& acc) {
+          const double H = wl.above(x(i, wl.axis), t);
+          double V, dVdH;
+          if (l.at_height(H, V, dVdH)) acc -= dVdH * H;
+        },
+        sum);
+    w.v[4 * wall_.axis] += sum;
+    return true;
   }
   std::vector<std::pair<std::string, double>> energies() const override {
     return {{"substrate", sum_bond_scalar<ExecSpace>(energy_, "cntdem::substrate::energy_sum")}};
@@ -151,6 +171,7 @@ class SubstrateStage final : public ForceStage<ExecSpace> {
   SubstrateTable table_;
   typename S::Scalar energy_;
   double rho_v_ = 0, cutoff_gap_ = 0, core_D_ = 0, spacing_ = 0;
+  double time_ = 0;  // of the last compute
 };
 
 }  // namespace cntdem

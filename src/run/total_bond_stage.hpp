@@ -5,6 +5,7 @@
 #include <string>
 
 #include "bond_forces_total.hpp"
+#include "bond_virial.hpp"
 #include "run/force_stage.hpp"
 
 namespace cntdem {
@@ -23,6 +24,10 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
+  bool virial(const SystemState<ExecSpace>& s, Tensor3& w) const override {
+    w += bond_virial(s, bonds_.force_on_j());
+    return true;
+  }
   std::optional<BondLoads<ExecSpace>> bond_loads() const override {
     return BondLoads<ExecSpace>{bonds_.force_on_j(), bonds_.moment_on_j(), bonds_.energy_of_bond()};
   }

@@ -35,6 +35,9 @@ class VdwPairs {
   virtual void compute(const SystemState<ExecSpace>& s, const NeighborList<ExecSpace>& nl, KernelTimers& timers) = 0;
   virtual double energy() const = 0;
   virtual void check() const = 0;
+  // The stress (kernels/virial.hpp): keep what the virial needs from now on; the virial of the last compute.
+  virtual void enable_virial(int) {}
+  virtual Tensor3 virial(const SystemState<ExecSpace>& s, const NeighborList<ExecSpace>& nl) const = 0;
   // per element: pairs (nearest) or active terms (multi) it observes; > 0 = in vdW contact
   virtual Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const = 0;
 };
@@ -49,6 +52,10 @@ class VdwNearestPairs final : public VdwPairs<ExecSpace> {
   }
   double energy() const override { return rule_.energy(); }
   void check() const override { rule_.check_overflow(); }
+  void enable_virial(int n) override { rule_.enable_virial(n); }
+  Tensor3 virial(const SystemState<ExecSpace>&, const NeighborList<ExecSpace>&) const override {
+    return rule_.virial();
+  }
   Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const override { return rule_.choice_count(); }
 
  private:
@@ -65,6 +72,9 @@ class VdwMultiPairs final : public VdwPairs<ExecSpace> {
   }
   double energy() const override { return rule_.energy(); }
   void check() const override { rule_.check_overflow(); }
+  Tensor3 virial(const SystemState<ExecSpace>& s, const NeighborList<ExecSpace>& nl) const override {
+    return rule_.virial(s, nl);
+  }
   Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const override { return rule_.contact_count(); }
 
  private:

@@ -13,7 +13,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
   // The pair rule and contact law come from the scene's [vdw] table (see run/vdw_stage.hpp);
   // the rule may widen the neighbour list's reach before the list is made.
   VdwStage(const SystemState<ExecSpace>& s, const Scene& sc, const TubeParams& p, NeighborParams np)
-      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np) {}
+      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np), n_(s.n) {}
   std::string label() const override { return "vdw"; }
   void compute(const SystemState<ExecSpace>& s, const StepContext&, KernelTimers& timers) override {
     bool rebuild = false;
@@ -27,6 +27,11 @@ class VdwStage final : public ForceStage<ExecSpace> {
   }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"vdw", pairs_->energy()}}; }
   void check() const override { pairs_->check(); }
+  void enable_virial() override { pairs_->enable_virial(n_); }
+  bool virial(const SystemState<ExecSpace>& s, Tensor3& w) const override {
+    w += pairs_->virial(s, nlist_);
+    return true;
+  }
   void record(nlohmann::json& rec) const override {
     rec["neighbor_list"] = {
         {"builds", nlist_.builds()}, {"pairs", nlist_.pairs()}, {"memory_bytes", nlist_.memory_bytes()}};
@@ -65,6 +70,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
   Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count",
                                                       1};                  // mirrors nlist_.builds(), for checkpoints
   Kokkos::View<long*, Kokkos::HostSpace> stale_{"cntdem::vdw::stale", 1};  // an invalidation awaits the rebuild
+  int n_ = 0;
 };
 
 }  // namespace cntdem

@@ -161,6 +161,7 @@ struct Scene {
     long checkpoint_every = 0;  // steps; 0 = about 10 over the run
     long check_every = 0;  // steps between health checks (NaN trap, guard, stop criteria); 0 = min(thermo_every, 100)
     bool profile = false;  // per-kernel times in run.json (fences each kernel group)
+    bool stress = false;   // the virial stress tensor in thermo.log, H5MD observables, run.json (needs a box)
   } output;
   Analysis analysis = Analysis::None;
   BoxSpec box;

@@ -1042,9 +1042,12 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
       r.fail("checkpoint_every", "given but checkpoint = false");
     sc.output.check_every = r.integer("check_every", 0, 0, 10000000000L);
     sc.output.profile = r.boolean("profile", false);
+    sc.output.stress = r.boolean("stress", false);
     r.finish();
   }
   root.finish();
+  if (sc.output.stress && !sc.box.given && sc.generator.type == GeneratorType::None)
+    throw SceneError(source, "output.stress", "needs a [box]: the stress is the virial over the box's volume");
   check_scene_name(source, sc.name);
   check_coincident_tubes(sc, check_tube_parameters(sc));
   check_kinematic_conflicts(sc);
