@@ -91,6 +91,7 @@ add_library(cntdem_core STATIC
   src/system/system_builder.cpp
   src/system/generators.cpp
   src/analysis/bending_analysis.cpp
+  src/analysis/tension_analysis.cpp
   src/analysis/ring_analysis.cpp
   src/analysis/vdw_probe.cpp
   src/analysis/vibration_analysis.cpp

@@ -19,8 +19,7 @@ Tensor3 bond_virial(const SystemState<ExecSpace>& s, const typename SystemState<
   Kokkos::parallel_for(
       "cntdem::bond::virial", Kokkos::RangePolicy<ExecSpace>(0, s.n_bonds), KOKKOS_LAMBDA(const int b) {
         const int i = ends(b, 0), j = ends(b, 1);
-        const Vec3<double> d =
-            box.minimum_image(Vec3<double>{x(j, 0) - x(i, 0), x(j, 1) - x(i, 1), x(j, 2) - x(i, 2)});
+        const Vec3<double> d = box.minimum_image(Vec3<double>{x(j, 0) - x(i, 0), x(j, 1) - x(i, 1), x(j, 2) - x(i, 2)});
         add_virial_row(w, b, Vec3<double>{fj(b, 0), fj(b, 1), fj(b, 2)}, d);
       });
   return sum_virial_rows<ExecSpace>(w, "cntdem::bond::virial_sum");

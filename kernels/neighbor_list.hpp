@@ -22,6 +22,7 @@
 #include "vec3.hpp"
 #include "wrap_positions.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -112,7 +113,11 @@ class NeighborList {
           if (d2 > m) m = d2;
         },
         Kokkos::Max<double>(max2));
-    return std::sqrt(max2) > 0.5 * p_.skin;
+    // a strained box (deform_box) changes image distances by its edges' change
+    double dL = 0;
+    for (int c = 0; c < 3; ++c)
+      if (s.box.periodic[c]) dL = std::max(dL, std::fabs(s.box.length[c] - length_build_[c]));
+    return 2.0 * std::sqrt(max2) + dL > p_.skin;
   }
 
   // Folds positions into the periodic box (s.x is written), then bins and
@@ -123,6 +128,7 @@ class NeighborList {
     build_cells(s);
     build_rows(s);
     Kokkos::deep_copy(x_build_, s.x);
+    for (int c = 0; c < 3; ++c) length_build_[c] = s.box.length[c];
     ++builds_;
     stale_ = false;
   }
@@ -134,6 +140,8 @@ class NeighborList {
   // Positions at the last build: the rebuild criterion measures from them, so
   // a restart rebuilds the list here to continue exactly (checkpointed state).
   const typename S::Vec& build_positions() const { return x_build_; }
+  // The box's edges at the last build (they change under deform_box).
+  const double* build_box_length() const { return length_build_; }
   void set_build_count(long n) { builds_ = n; }
 
   const Kokkos::View<NeighborOffset*, mem>& offsets() const { return offsets_; }
@@ -432,6 +440,7 @@ class NeighborList {
 
  private:
   NeighborParams p_;
+  double length_build_[3] = {0, 0, 0};
   typename S::Vec x_build_;
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;
   Kokkos::View<NeighborOffset*, mem> offsets_;

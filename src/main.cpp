@@ -85,7 +85,8 @@ const char* kRunUsage =
     "scene.toml (the scene as run), checkpoint.h5 (the last checkpoint; on a\n"
     "failure, the last good state), energy_history.png, configuration.png,\n"
     "  force_strain.png (scenes with fracture: the pulled end's force against the strain),\n"
-    "  moment_curvature.png (analysis bending: the end moment against the curvature)\n";
+    "  moment_curvature.png (analysis bending: the end moment against the curvature),\n"
+    "  stress_strain.png (scenes with deform_box: the stress against the box strain)\n";
 
 const char* kParamsUsage =
     "usage: cntdem params [--preset NAME | --walls \"n,m n,m ...\"] [--cells N]\n"

@@ -145,7 +145,9 @@ TEST(SceneTypes, EveryChoiceHasOneSpellingThatReadsBack) {
   expect_names_round_trip<DofSet>(3);
   expect_names_round_trip<Analysis>(6);
   expect_names_round_trip<GeneratorType>(3);  // None is "no [generator]", not a spelling
-  expect_names_round_trip<ActionType>(6);
+  expect_names_round_trip<ActionType>(7);
+  expect_names_round_trip<Axis>(3);
+  expect_names_round_trip<BoxRemap>(2);
 }
 
 // The schemas' allowed values are the enums' spellings, so `cntdem effects`
@@ -164,7 +166,12 @@ TEST(SceneTypes, ActionTableHasOneConsistentRowPerType) {
   for (const auto& a : kActionTypes) {
     EXPECT_TRUE(rows.insert(static_cast<int>(a.type)).second) << name_of(a.type);
     EXPECT_EQ(action_info(a.type).type, a.type);
-    EXPECT_EQ(a.load, a.held_dofs == 0) << name_of(a.type) << ": a load holds no DOF, a constraint some";
+    if (a.target == ActionTypeInfo::Target::Box) {  // acts on the box: no load, no element DOF
+      EXPECT_FALSE(a.load);
+      EXPECT_EQ(a.held_dofs, 0);
+    } else {
+      EXPECT_EQ(a.load, a.held_dofs == 0) << name_of(a.type) << ": a load holds no DOF, a constraint some";
+    }
     EXPECT_EQ(a.held_dofs & ~kDofAll, 0) << name_of(a.type);
     if (a.load) EXPECT_TRUE(a.has_value) << name_of(a.type);
   }
@@ -192,7 +199,9 @@ TEST(SceneTypes, FireStageAcceptsExactlyTheTablesFireActions) {
       "[[group]]\nname = \"g\"\ntube = \"t\"\nelements = [0, 0]\n[[stage]]\nsteps = 10\nmethod = \"fire\"\n";
   for (const auto& a : kActionTypes) {
     if (a.type == ActionType::BendLoop) continue;
-    std::string act = "[[stage.action]]\ntype = \"" + std::string(name_of(a.type)) + "\"\ngroup = \"g\"\n";
+    const bool box = a.target == ActionTypeInfo::Target::Box;
+    std::string act = "[[stage.action]]\ntype = \"" + std::string(name_of(a.type)) + "\"\n" +
+                      (box ? "axis = \"x\"\nstrain = 0.1\n" : "group = \"g\"\n");
     const std::string zero = "\"0 " + std::string(a.value_unit) + "\"";
     if (a.has_value) act += "value = [" + zero + ", " + zero + ", " + zero + "]\n";
     try {

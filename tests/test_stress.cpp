@@ -33,8 +33,7 @@ std::string crossing_tubes(const std::string& rule, double box_x, double box_y, 
          std::to_string(box_x - 100) + " A\", \"" + std::to_string(box_y - 100) +
          " A\", \"60 A\"]\nperiodic = [\"x\", \"y\"]\n"
          "[vdw]\nrule = \"" +
-         rule + "\"\nskin = \"2 A\"\n[output]\nstress = " + (stress_on ? "true" : "false") +
-         "\n[[stage]]\nsteps = 1\n";
+         rule + "\"\nskin = \"2 A\"\n[output]\nstress = " + (stress_on ? "true" : "false") + "\n[[stage]]\nsteps = 1\n";
 }
 
 template <class E>
@@ -70,10 +69,10 @@ TYPED_TEST(Stress, VdwVirialIsTheStrainDerivativeOfTheEnergy) {
     const double V = Lx * Ly * 120, h_eps = 1e-6;
     for (int a = 0; a < 2; ++a) {
       const double sp = 1 + h_eps, sm = 1 - h_eps;
-      const double ep = vdw_energy_of<E>(crossing_tubes(rule, a == 0 ? Lx * sp : Lx, a == 1 ? Ly * sp : Ly), a == 0 ? sp : 1,
-                                         a == 1 ? sp : 1);
-      const double em = vdw_energy_of<E>(crossing_tubes(rule, a == 0 ? Lx * sm : Lx, a == 1 ? Ly * sm : Ly), a == 0 ? sm : 1,
-                                         a == 1 ? sm : 1);
+      const double ep = vdw_energy_of<E>(crossing_tubes(rule, a == 0 ? Lx * sp : Lx, a == 1 ? Ly * sp : Ly),
+                                         a == 0 ? sp : 1, a == 1 ? sp : 1);
+      const double em = vdw_energy_of<E>(crossing_tubes(rule, a == 0 ? Lx * sm : Lx, a == 1 ? Ly * sm : Ly),
+                                         a == 0 ? sm : 1, a == 1 ? sm : 1);
       const double dEde = (ep - em) / (2 * h_eps);
       EXPECT_NEAR(sigma.v[4 * a] * V, dEde, 1e-5 * std::fabs(e0)) << "component " << a << a;
     }
@@ -86,7 +85,9 @@ TYPED_TEST(Stress, VdwVirialIsTheStrainDerivativeOfTheEnergy) {
 // f_j (x) d is -dE/d(eps) for every component of a general (non-symmetric) strain.
 TYPED_TEST(Stress, BondVirialIsTheStrainDerivativeOfItsEnergy) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(cntdem::testing::straight_tube_toml(3, "\"bonds\"", "[bonds]\nformulation = \"total\"\n[[stage]]\nsteps = 1\n"), "test");
+  const Scene sc = parse_paper_scene(
+      cntdem::testing::straight_tube_toml(3, "\"bonds\"", "[bonds]\nformulation = \"total\"\n[[stage]]\nsteps = 1\n"),
+      "test");
   const HostSystem h = build_system(sc);
   Simulation<E> sim(sc, h);
   const auto& s = sim.state();
@@ -152,7 +153,9 @@ TYPED_TEST(Stress, PulledTubeCarriesItsForceOverTheBoxCrossSection) {
 
 TEST(StressScene, NeedsABox) {
   try {
-    parse_paper_scene(cntdem::testing::straight_tube_toml(3, "\"bonds\"", "[output]\nstress = true\n[[stage]]\nsteps = 1\n"), "s.toml");
+    parse_paper_scene(
+        cntdem::testing::straight_tube_toml(3, "\"bonds\"", "[output]\nstress = true\n[[stage]]\nsteps = 1\n"),
+        "s.toml");
     ADD_FAILURE() << "accepted";
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("'output.stress'"), std::string::npos) << e.what();

@@ -306,6 +306,35 @@ def plot_moment_curvature(title, path, bending):
     return path
 
 
+def plot_stress_strain(title, path, tension):
+    """Stress along the strained axis against the box's strain (deform_box),
+    with the fitted modulus and the strength."""
+    strain = np.array(tension.get("strain", []), dtype=float)
+    stress = np.array(tension.get("stress_GPa", []), dtype=float)
+    if len(strain) < 2:
+        print("plot_run: too few tension samples; stress_strain.png not written", file=sys.stderr)
+        return None
+    a = tension.get("axis", "x")
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    ax.plot(strain * 100, stress * 1000, ".-", ms=3, label="run")
+    if "modulus_GPa" in tension:
+        e = np.linspace(0, float(tension["modulus_fit_max_strain"]) * 2, 10)
+        ax.plot(e * 100, float(tension["modulus_GPa"]) * e * 1000, "--", color="C1",
+                label=f"modulus {float(tension['modulus_GPa']) * 1000:.3g} MPa (fit to "
+                      f"{float(tension['modulus_fit_max_strain']) * 100:.2g}% strain)")
+    if "strength_GPa" in tension:
+        ax.plot([float(tension["strain_at_strength"]) * 100], [float(tension["strength_GPa"]) * 1000], "v",
+                color="C3", label=f"strength {float(tension['strength_GPa']) * 1000:.3g} MPa")
+    ax.axhline(0, color="0.7", lw=0.6)
+    ax.set_xlabel(f"strain of the box along {a} [%]")
+    ax.set_ylabel(f"stress {a}{a} [MPa] (tension positive)")
+    ax.set_title(f"{title}: stress-strain", fontsize="medium")
+    ax.legend(fontsize="small")
+    save_figure(fig, path, dpi=150)
+    plt.close(fig)
+    return path
+
+
 def read_record(outdir):
     try:
         with open(outdir / "run.json") as fh:
@@ -345,6 +374,8 @@ def main():
         fracture = record.get("fracture")
         if fracture is not None:
             written.append(plot_force_strain(f, title, args.outdir / "force_strain.png", fracture))
+        if record.get("tension") is not None:
+            written.append(plot_stress_strain(title, args.outdir / "stress_strain.png", record["tension"]))
         analysis = record.get("analysis") or {}
         if analysis.get("type") == "bending":
             written.append(plot_moment_curvature(title, args.outdir / "moment_curvature.png", analysis))

@@ -33,6 +33,7 @@ struct Frame {
   const double* angular_velocity = nullptr;  // n*3, rad/ps
   const double* force = nullptr;             // n*3, eV/Angstrom
   const int* bond_intact = nullptr;          // n_bonds flags (1 intact, 0 broken), when bonds_change
+  const double* box_length = nullptr;        // 3 edges of the box now (deform_box changes them); null: the static box
 };
 
 }  // namespace cntdem::io

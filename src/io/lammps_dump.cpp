@@ -60,6 +60,9 @@ void LammpsDump::write_frame(const Frame& f) {
   std::FILE* out = file_.get();
   std::array<double, 3> lo, hi;
   frame_box(f.position, lo, hi);
+  if (f.box_length)  // a strained box: its periodic edges now
+    for (int k = 0; k < 3; ++k)
+      if (periodic_[k]) hi[k] = lo[k] + f.box_length[k];
   // pp: periodic; ss: shrink-wrapped, the bounding box of this frame (LAMMPS boundary flags)
   std::fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS %s %s %s\n", f.step, id_.size(),
                periodic_[0] ? "pp" : "ss", periodic_[1] ? "pp" : "ss", periodic_[2] ? "pp" : "ss");

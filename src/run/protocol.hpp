@@ -51,9 +51,14 @@ class Protocol {
     if (minimizing()) damping_ = Damping{}, damped_ = false;  // FIRE steers the velocities itself
     actions_.clear();
     drives_.clear();
+    box_action_ = nullptr;
     for (const auto& a : st.actions) {
       if (a.type == ActionType::BendLoop) {
         drives_.push_back(bend_loop_drive(a));
+        continue;
+      }
+      if (a.type == ActionType::DeformBox) {  // applied by the simulation, which owns the box
+        box_action_ = &a;
         continue;
       }
       const GroupSpec* g = scene_.group(a.group);
@@ -68,6 +73,14 @@ class Protocol {
   }
 
   const StageSpec* stage() const { return stage_; }
+  // The stage's deform_box action, if any.
+  const ActionSpec* box_deformation() const { return box_action_; }
+  // Its engineering strain (relative to the box at the stage's start) after the move of `step`.
+  double box_strain(long step, double dt) const {
+    const ActionSpec& a = *box_action_;
+    if (a.strain_rate != 0) return a.strain_rate * static_cast<double>(step - start_ + 1) * dt;
+    return a.strain * progress(step, 1);
+  }
   int stage_index() const { return index_; }
   long stage_start() const { return start_; }
   void set_stage_start(long s) { start_ = s; }
@@ -203,6 +216,7 @@ class Protocol {
 
   const Scene& scene_;
   const HostSystem& host_;
+  const ActionSpec* box_action_ = nullptr;
   const StageSpec* stage_ = nullptr;
   int index_ = -1;
   long start_ = 0;

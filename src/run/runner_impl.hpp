@@ -11,6 +11,7 @@
 
 #include "analysis/bending_analysis.hpp"
 #include "analysis/ring_analysis.hpp"
+#include "analysis/tension_analysis.hpp"
 #include "analysis/vibration_report.hpp"
 #include "io/checkpoint_file.hpp"
 #include "io/frame.hpp"
@@ -380,6 +381,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::function<void(const io::CheckpointData&, const RunBookmark&, const nlohmann::json&)> save;
     std::optional<TipSeries>* tips = nullptr;
     std::optional<BendingSeries>* bends = nullptr;
+    std::optional<TensionSeries>* tension = nullptr;
     const Scene* scene = nullptr;
     const HostSystem* host = nullptr;
     bool quiet = false;
@@ -401,6 +403,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         intact.assign(m.data(), m.data() + m.extent(0));
         fr.bond_intact = intact.data();
       }
+      fr.box_length = sim.state().box.length;
       for (auto& w : out.writers) w->frame(fr);
     }
     void check(const Simulation<ExecSpace>& sim, const Thermo& t, const LoopCheck& c) override {
@@ -408,8 +411,17 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
         for (auto& w : out.writers) w->thermo(t);
       progress(t, c.stage->name, c.urgent);
       if (*tips && c.last_stage)
-        (*tips)->add(sim.time(), sim.download().x);  // sampled at every check of the last stage
-      if (*bends) {                                  // sampled at every check of every stage
+        (*tips)->add(sim.time(), sim.download().x);      // sampled at every check of the last stage
+      if (*tension && sim.protocol_box_deformation()) {  // at every check of a deforming stage
+        const int a = (*tension)->axis();
+        double L = 0, sigma = 0;
+        for (const auto& x : t.extras) {
+          if (x.name == std::string("box_") + "xyz"[a]) L = x.value;
+          if (x.name == std::string("stress_") + "xyz"[a] + "xyz"[a]) sigma = x.value;
+        }
+        (*tension)->add(t.step, L, sigma);
+      }
+      if (*bends) {  // sampled at every check of every stage
         const TubeLayout& t = host->tubes.at(0);
         (*bends)->add(sim.step_count(), end_moment(*scene, *host, *c.stage, c.k),
                       chain_curvature(sim.download().x, t.first, t.count));
@@ -433,6 +445,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   observer.tips = &tip_series;
   auto bend_series = bending_series_for(scene, host);
   observer.bends = &bend_series;
+  auto tension_series = tension_series_for(scene);
+  observer.tension = &tension_series;
   observer.scene = &scene;
   observer.host = &host;
   observer.quiet = opts.quiet;
@@ -552,6 +566,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   }
   for (const auto* st : sim.force_stages()) st->record(rec);
   rec["final"] = thermo_json(last);
+  if (tension_series) rec["tension"] = tension_series->record();
 
   const HostState hs = sim.download();
   if (stop_signal) {

@@ -161,6 +161,8 @@ class Simulation {
     for (const auto& st : stages_)
       for (const auto& name : find_effect(st->label())->energies) t.energies.push_back({name, 0.0});
     if (stress_on_) t.extras = stress_extras(Tensor3{});
+    for (int c = 0; c < 3; ++c)
+      if (stress_on_ && s_.box.periodic[c]) t.extras.push_back({std::string("box_") + "xyz"[c], "A", 0.0});
     return t;
   }
   // The virial stress of the whole system at the last force evaluation,
@@ -169,6 +171,8 @@ class Simulation {
   // (the bonds' couples make W slightly asymmetric). Needs the stress on.
   Tensor3 stress() const;
   bool stress_on() const { return stress_on_; }
+  // Whether the current stage strains the box (deform_box).
+  bool protocol_box_deformation() const { return protocol_.box_deformation() != nullptr; }
   double box_volume() const;
   bool minimizing() const { return integrator_ == &fire_; }
   const FireController& fire() const { return fire_.controller(); }
@@ -213,6 +217,7 @@ class Simulation {
     if (protocol_.apply_drives(s_, step_, dt_, timers_)) after_effect("actions");
     last_move_dt_ = integrator_->move(s_, integration());
     after_effect("integration");
+    if (protocol_.box_deformation()) deform_box(*protocol_.box_deformation());
     run_hook(&ForceStage<ExecSpace>::end_of_step, context());
     ++step_;
     time_ = step_ * dt_;  // no accumulated round-off
@@ -381,6 +386,10 @@ class Simulation {
   double time_ = 0;
   long forces_step_ = -1;
   bool stress_on_ = false;  // [output] stress, or a stage that deforms the box
+  // The box's periodic edges now and at the current stage's start (deform_box
+  // strains from there): checkpointed, and copied into s_.box after a restore.
+  Kokkos::View<double*, Kokkos::HostSpace> box_state_{"cntdem::box_state", 6};
+  void deform_box(const ActionSpec& a);
   static std::vector<ThermoExtra> stress_extras(const Tensor3& sigma);
   double last_move_dt_ = 0;  // the step of the last position update (0 before any)
   std::vector<std::unique_ptr<ForceStage<ExecSpace>>> stages_;
@@ -450,6 +459,8 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
 template <class ExecSpace>
 auto Simulation<ExecSpace>::begin_stage(const StageSpec& st) -> void {
   protocol_.begin(st, step_);
+  if (!restoring_)
+    for (int c = 0; c < 3; ++c) box_state_(3 + c) = s_.box.length[c];
   note_stage_entry();
   if (protocol_.minimizing()) {
     fire_.controller() = protocol_.fire_controller(dt_, dt_undamped_);  // a fresh controller per stage
@@ -470,7 +481,33 @@ auto Simulation<ExecSpace>::thermo() -> Thermo {
   t.obs = measure(s_);
   t.torque_scale = torque_scale_;
   if (stress_on_) t.extras = stress_extras(stress());
+  for (int c = 0; c < 3; ++c)
+    if (stress_on_ && s_.box.periodic[c]) t.extras.push_back({std::string("box_") + "xyz"[c], "A", s_.box.length[c]});
   return t;
+}
+
+// The box edge after this step's move: L = L_start (1 + strain); with remap,
+// every position moves affinely about the box's lower corner. Velocities are
+// left as they are (a quasi-static deformation, the motion's own damping).
+template <class ExecSpace>
+auto Simulation<ExecSpace>::deform_box(const ActionSpec& a) -> void {
+  const int c = static_cast<int>(a.axis);
+  const double L = box_state_(3 + c) * (1.0 + protocol_.box_strain(step_, dt_));
+  if (!(L > 0))
+    throw std::runtime_error("deform_box: the box edge along " + std::string(name_of(a.axis)) + " would shrink to " +
+                             std::to_string(L) + " A");
+  const double ratio = L / s_.box.length[c], lo = s_.box.lo[c];
+  if (a.remap == BoxRemap::Affine) {
+    auto x = s_.x;
+    timers_.time("actions::deform_box", [&] {
+      Kokkos::parallel_for(
+          "cntdem::actions::deform_box", Kokkos::RangePolicy<ExecSpace>(0, s_.n),
+          KOKKOS_LAMBDA(const int i) { x(i, c) = lo + (x(i, c) - lo) * ratio; });
+    });
+  }
+  s_.box.length[c] = L;
+  box_state_(c) = L;
+  after_effect("actions");
 }
 
 template <class ExecSpace>

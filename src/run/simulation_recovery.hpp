@@ -263,6 +263,9 @@ auto Simulation<ExecSpace>::register_state() -> void {
   registry_.add("integrator.guard_tripped", guard_.tripped,
                 {Rule::integers_in(
                     -1, -1, "-1 (never tripped: a checkpoint holds only states that passed the stability check)")});
+  // the box's edges (they change under deform_box) and those at the stage's start
+  for (int c = 0; c < 3; ++c) box_state_(c) = box_state_(3 + c) = s_.box.length[c];
+  registry_.add("box.length", box_state_, {Rule::finite()});
   for (const auto& st : stages_) st->checkpoint_views(registry_);
 }
 
@@ -297,6 +300,8 @@ auto Simulation<ExecSpace>::restore_from(const io::CheckpointData& c, typename R
   velocity_verlet_.set_pending(k.pending_close);
   fire_.controller().set_state(k.fire);
   forces_step_ = -1;
+  for (int c = 0; c < 3; ++c)
+    if (s_.box.periodic[c]) s_.box.length[c] = box_state_(c);
   recompute_topology();  // from the restored intact flags
   for (auto& st : stages_) st->after_restore(s_);
 }

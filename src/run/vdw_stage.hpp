@@ -22,6 +22,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
       timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
       build_count_(0) = nlist_.builds();
       stale_(0) = 0;
+      for (int c = 0; c < 3; ++c) build_box_(c) = nlist_.build_box_length()[c];
     }
     pairs_->compute(s, nlist_, timers);
   }
@@ -42,6 +43,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
   void checkpoint_views(StateRegistry<ExecSpace>& r) const override {
     r.add("vdw.neighbor_list.build_positions", nlist_.build_positions(), {ValueRule::finite()});
     r.add("vdw.neighbor_list.builds", build_count_, {ValueRule::integers_from(0, "a build count")});
+    r.add("vdw.neighbor_list.build_box_length", build_box_, {ValueRule::finite()});
     r.add("vdw.neighbor_list.stale", stale_,
           {ValueRule::integers_in(0, 1, "0 or 1 (a topology change awaits a rebuild)")});
   }
@@ -56,7 +58,10 @@ class VdwStage final : public ForceStage<ExecSpace> {
     typename SystemState<ExecSpace>::Vec now("cntdem::vdw::restore_positions", s.n);
     Kokkos::deep_copy(now, s.x);
     Kokkos::deep_copy(s.x, nlist_.build_positions());
-    nlist_.build(s);
+    SystemState<ExecSpace> at_build = s;  // and in the box as it was then (deform_box)
+    for (int c = 0; c < 3; ++c)
+      if (s.box.periodic[c]) at_build.box.length[c] = build_box_(c);
+    nlist_.build(at_build);
     Kokkos::deep_copy(s.x, now);
     nlist_.set_build_count(build_count_(0));
     if (stale_(0)) nlist_.invalidate();
@@ -70,6 +75,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
   Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count",
                                                       1};                  // mirrors nlist_.builds(), for checkpoints
   Kokkos::View<long*, Kokkos::HostSpace> stale_{"cntdem::vdw::stale", 1};  // an invalidation awaits the rebuild
+  Kokkos::View<double*, Kokkos::HostSpace> build_box_{"cntdem::vdw::build_box_length", 3};  // the box at the last build
   int n_ = 0;
 };
 

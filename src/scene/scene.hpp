@@ -50,6 +50,10 @@ struct ActionSpec {
   int tube = -1;                      // bend_loop: tube index
   double overlap = 0;                 // bend_loop: overlap length of the ends at the end of the stage, A
   double layer_gap = 0;               // bend_loop: centre distance of the overlapping ends, A
+  Axis axis = Axis::X;                // deform_box: the box edge it strains
+  double strain = 0;                  // deform_box: engineering strain reached at the stage's end (0: by rate)
+  double strain_rate = 0;             // deform_box: 1/ps, d(L/L_start)/dt (0: by strain)
+  BoxRemap remap = BoxRemap::Affine;  // deform_box: positions follow the box, or stay
 };
 
 // The DOFs an action sets (kDof* bits): a fix by its dofs, the others by their type.

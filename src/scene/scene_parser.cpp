@@ -341,7 +341,17 @@ ActionSpec read_action(Reader& r, const Scene& sc) {
   if (!r.has("type")) r.fail("type", "is required: one of " + join(names_of<ActionType>()));
   a.type = r.choice<ActionType>("type", ActionType::Fix);
   const ActionTypeInfo& info = action_info(a.type);
-  if (info.target == ActionTypeInfo::Target::Tube) {
+  if (info.target == ActionTypeInfo::Target::Box) {
+    a.axis = r.choice<Axis>("axis", Axis::X);
+    if (!r.has("axis")) r.fail("axis", "is required: x, y or z (a periodic direction of the box)");
+    if (r.has("strain") == r.has("strain_rate"))
+      r.fail("strain", "give either 'strain' (reached at the stage's end) or 'strain_rate', not both or neither");
+    a.strain = r.number("strain", 0, -0.9, 10);
+    a.strain_rate = r.quantity("strain_rate", Dimension::Rate, 0, -10, 10, "1/ps");
+    if (r.has("strain") && a.strain == 0) r.fail("strain", "must not be 0");
+    if (r.has("strain_rate") && a.strain_rate == 0) r.fail("strain_rate", "must not be 0");
+    a.remap = r.choice<BoxRemap>("remap", BoxRemap::Affine);
+  } else if (info.target == ActionTypeInfo::Target::Tube) {
     const std::string tube = r.required_str("tube");
     a.tube = sc.tube_index(tube);
     if (a.tube < 0) r.fail("tube", "no tube named \"" + tube + "\"");
@@ -869,7 +879,7 @@ void check_kinematic_conflicts(const Scene& sc) {
       const ActionSpec& a = acts[i];
       Drive d{i, a.tube, 0, 0, 0, a.type};
       const ActionTypeInfo& info = action_info(a.type);
-      if (info.load) continue;  // loads add up; they never conflict
+      if (info.load || info.target == ActionTypeInfo::Target::Box) continue;  // loads add up; the box is no DOF
       d.dofs = held_dofs(a);
       if (info.target == ActionTypeInfo::Target::Tube) {
         d.first = 0;
@@ -1046,6 +1056,21 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     r.finish();
   }
   root.finish();
+  {  // deform_box strains a periodic edge (a generator's box: film x, y; bundle x, y, z)
+    std::array<bool, 3> periodic = sc.box.periodic;
+    if (sc.generator.type == GeneratorType::Film) periodic = {true, true, false};
+    if (sc.generator.type == GeneratorType::Bundle) periodic = {true, true, true};
+    for (std::size_t k = 0; k < sc.stages.size(); ++k)
+      for (std::size_t i = 0; i < sc.stages[k].actions.size(); ++i) {
+        const ActionSpec& a = sc.stages[k].actions[i];
+        if (a.type != ActionType::DeformBox) continue;
+        if (!periodic[static_cast<int>(a.axis)])
+          throw SceneError(source, "stage[" + std::to_string(k) + "].action[" + std::to_string(i) + "].axis",
+                           std::string("the box is not periodic along ") + name_of(a.axis) +
+                               ": deform_box strains a periodic edge ([box] periodic, or a film or bundle generator)");
+        sc.output.stress = true;  // what a strained box is for
+      }
+  }
   if (sc.output.stress && !sc.box.given && sc.generator.type == GeneratorType::None)
     throw SceneError(source, "output.stress", "needs a [box]: the stress is the virial over the box's volume");
   check_scene_name(source, sc.name);

@@ -108,24 +108,31 @@ CNTDEM_NAMES(GeneratorType, {GeneratorType::Film, "film"}, {GeneratorType::Bundl
              {GeneratorType::Agglomerate, "agglomerate"});
 
 // ---- stage actions ------------------------------------------------------------
-enum class ActionType { Fix, Velocity, AngularVelocity, Force, Moment, BendLoop };
+enum class ActionType { Fix, Velocity, AngularVelocity, Force, Moment, BendLoop, DeformBox };
 CNTDEM_NAMES(ActionType, {ActionType::Fix, "fix"}, {ActionType::Velocity, "velocity"},
              {ActionType::AngularVelocity, "angular_velocity"}, {ActionType::Force, "force"},
-             {ActionType::Moment, "moment"}, {ActionType::BendLoop, "bend_loop"});
+             {ActionType::Moment, "moment"}, {ActionType::BendLoop, "bend_loop"},
+             {ActionType::DeformBox, "deform_box"});
+
+// deform_box: the box's axis, and whether positions follow the box (affine) or stay.
+enum class Axis { X, Y, Z };
+CNTDEM_NAMES(Axis, {Axis::X, "x"}, {Axis::Y, "y"}, {Axis::Z, "z"});
+enum class BoxRemap { Affine, None };
+CNTDEM_NAMES(BoxRemap, {BoxRemap::Affine, "x"}, {BoxRemap::None, "none"});
 
 // What each action type is, in one place: the scene reader checks an action
 // against it, the kinematic-conflict check and the protocol take its DOF mask
 // from it, and the precision policy and the load checks its kind of value.
 struct ActionTypeInfo {
   ActionType type;
-  enum class Target { Group, Tube } target;  // acts on a [[group]], or on a whole tube
-  bool has_value;                            // a 3-vector `value` with units
-  Dimension value_dimension;                 // of `value` (when has_value)
-  const char* value_unit;                    // its internal unit, as the reader reports it ("" without a value)
-  bool load;                                 // adds to the forces (force, moment); else sets velocities
-  int held_dofs;                             // DOFs it sets (fix: by its dofs; 0 for loads)
-  bool rampable;                             // takes `ramp`
-  bool in_fire;                              // allowed in a FIRE stage (a minimiser has no prescribed motion)
+  enum class Target { Group, Tube, Box } target;  // acts on a [[group]], a whole tube, or the box
+  bool has_value;                                 // a 3-vector `value` with units
+  Dimension value_dimension;                      // of `value` (when has_value)
+  const char* value_unit;                         // its internal unit, as the reader reports it ("" without a value)
+  bool load;                                      // adds to the forces (force, moment); else sets velocities
+  int held_dofs;                                  // DOFs it sets (fix: by its dofs; 0 for loads)
+  bool rampable;                                  // takes `ramp`
+  bool in_fire;                                   // allowed in a FIRE stage (a minimiser has no prescribed motion)
   const char* help;
 };
 
@@ -142,6 +149,9 @@ inline constexpr ActionTypeInfo kActionTypes[] = {
      "add a moment to each element of the group"},
     {ActionType::BendLoop, ActionTypeInfo::Target::Tube, false, Dimension::Length, "", false, kDofAll, false, false,
      "drive a whole tube along a smooth helix into an overlapping ring (first stage only)"},
+    {ActionType::DeformBox, ActionTypeInfo::Target::Box, false, Dimension::Length, "", false, 0, false, false,
+     "strain the periodic box along an axis, to a final strain over the stage or at a constant rate; remap = x "
+     "moves the positions affinely with it"},
 };
 
 inline const ActionTypeInfo& action_info(ActionType t) {
