@@ -2,6 +2,7 @@
 // Small scenes for tests, written as scene-file text so the tests also
 // exercise the parser, plus the run loop without file outputs.
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "system/host_system.hpp"
@@ -26,6 +27,29 @@ long run_stages(Simulation<ExecSpace>& sim) {
   RunLoop<ExecSpace> loop(sim, LoopSchedule::of(sim.scene(), false));
   loop.run();
   return sim.step_count();
+}
+
+// The scene's first stage run straight to `end` steps, and the same run split
+// at `split` by a checkpoint restored into a fresh simulation: what the
+// bit-for-bit restart tests compare.
+template <class ExecSpace>
+struct SplitRun {
+  std::unique_ptr<Simulation<ExecSpace>> straight, resumed;
+};
+template <class ExecSpace>
+SplitRun<ExecSpace> run_straight_and_split(const Scene& sc, const HostSystem& h, long split, long end) {
+  SplitRun<ExecSpace> r;
+  r.straight = std::make_unique<Simulation<ExecSpace>>(sc, h);
+  Simulation<ExecSpace> first(sc, h);
+  r.straight->begin_stage(sc.stages[0]);
+  first.begin_stage(sc.stages[0]);
+  for (long k = 0; k < end; ++k) r.straight->step();
+  for (long k = 0; k < split; ++k) first.step();
+  const io::CheckpointData c = first.checkpoint();
+  r.resumed = std::make_unique<Simulation<ExecSpace>>(sc, h);
+  r.resumed->restore(c, "memory");
+  for (long k = split; k < end; ++k) r.resumed->step();
+  return r;
 }
 
 }  // namespace cntdem::testing

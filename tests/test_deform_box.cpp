@@ -26,8 +26,8 @@ std::string strained_pair(const std::string& effects, const std::string& deform,
          "[box]\nlo = [\"-100 A\", \"-100 A\", \"-60 A\"]\nhi = [\"300 A\", \"320 A\", \"60 A\"]\n"
          "periodic = [\"x\", \"y\"]\n" +
          (effects.find("vdw") != std::string::npos ? "[vdw]\nskin = \"2 A\"\n" : "") +
-         "[[stage]]\nsteps = " +
-         std::to_string(steps) + "\n[[stage.action]]\ntype = \"deform_box\"\naxis = \"x\"\n" + deform;
+         "[[stage]]\nsteps = " + std::to_string(steps) + "\n[[stage.action]]\ntype = \"deform_box\"\naxis = \"x\"\n" +
+         deform;
 }
 
 }  // namespace
@@ -59,8 +59,8 @@ TYPED_TEST(DeformBox, PositionsFollowTheBoxAffinelyOrStay) {
   using E = TypeParam;
   for (const std::string remap : {"x", "none"}) {
     SCOPED_TRACE(remap);
-    const Scene sc =
-        parse_paper_scene(strained_pair("\"local_damping\"", "strain = 0.25\nremap = \"" + remap + "\"\n", 400), "test");
+    const Scene sc = parse_paper_scene(
+        strained_pair("\"local_damping\"", "strain = 0.25\nremap = \"" + remap + "\"\n", 400), "test");
     const HostSystem h = build_system(sc);
     Simulation<E> sim(sc, h);
     cntdem::testing::run_stages(sim);
@@ -117,17 +117,11 @@ TYPED_TEST(DeformBox, NeighbourListFollowsTheBox) {
 // the list's build box restored) continues to the same bits.
 TYPED_TEST(DeformBox, RestartWhileDeformingIsBitwise) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(strained_pair("\"bonds\", \"vdw\", \"local_damping\"", "strain = 0.05\n", 1500), "test");
-  const HostSystem h = build_system(sc);
-  Simulation<E> straight(sc, h), first(sc, h);
-  straight.begin_stage(sc.stages[0]);
-  first.begin_stage(sc.stages[0]);
-  for (int k = 0; k < 1500; ++k) straight.step();
-  for (int k = 0; k < 800; ++k) first.step();
-  const io::CheckpointData c = first.checkpoint();
-  Simulation<E> resumed(sc, h);
-  resumed.restore(c, "memory");
-  for (int k = 800; k < 1500; ++k) resumed.step();
+  const Scene sc =
+      parse_paper_scene(strained_pair("\"bonds\", \"vdw\", \"local_damping\"", "strain = 0.05\n", 1500), "test");
+  const auto run = cntdem::testing::run_straight_and_split<E>(sc, build_system(sc), 800, 1500);
+  auto& straight = *run.straight;
+  auto& resumed = *run.resumed;
   EXPECT_EQ(resumed.download().x, straight.download().x);
   EXPECT_EQ(resumed.state().box.length[0], straight.state().box.length[0]);
   EXPECT_EQ(resumed.thermo().energy("vdw"), straight.thermo().energy("vdw"));

@@ -158,17 +158,11 @@ TYPED_TEST(Rippling, RestartPastTheCriticalCurvatureIsBitwise) {
   for (const std::string formulation : {"incremental", "total"}) {
     SCOPED_TRACE(formulation);
     const Scene sc = parse_paper_scene(bent_tube(formulation, 7, 6000, 4000), "test");
-    const HostSystem h = build_system(sc);
-    Simulation<E> straight(sc, h), first(sc, h);
-    straight.begin_stage(sc.stages[0]);
-    first.begin_stage(sc.stages[0]);
-    for (long k = 0; k < 4000; ++k) straight.step();
-    for (long k = 0; k < 3000; ++k) first.step();
-    ASSERT_GT(chain_curvature(first.download().x, 0, 7), 0.03) << "not past kappa_c at the checkpoint";
-    const io::CheckpointData c = first.checkpoint();
-    Simulation<E> resumed(sc, h);
-    resumed.restore(c, "memory");
-    for (long k = 3000; k < 4000; ++k) resumed.step();
+    const auto run = cntdem::testing::run_straight_and_split<E>(sc, build_system(sc), 3000, 4000);
+    auto& straight = *run.straight;
+    auto& resumed = *run.resumed;
+    // the checkpoint (3/4 of the ramp) is past kappa_c = 0.03 1/A: the end is past 0.03 / 0.75
+    ASSERT_GT(chain_curvature(straight.download().x, 0, 7), 0.04);
     EXPECT_EQ(resumed.download().x, straight.download().x);
     EXPECT_EQ(resumed.download().q, straight.download().q);
     EXPECT_EQ(resumed.thermo().energy("bond"), straight.thermo().energy("bond"));

@@ -229,16 +229,9 @@ TYPED_TEST(Substrate, MovingWallRestartsBitwise) {
       "[substrate]\nheight = \"-30 A\"\nvelocity = \"0.5 A/ps\"\n"
       "[[stage]]\nsteps = 3000\n",
       "test");
-  const HostSystem h = build_system(sc);
-  Simulation<E> straight(sc, h), first(sc, h);
-  straight.begin_stage(sc.stages[0]);
-  first.begin_stage(sc.stages[0]);
-  for (int k = 0; k < 3000; ++k) straight.step();
-  for (int k = 0; k < 2000; ++k) first.step();
-  const io::CheckpointData c = first.checkpoint();
-  Simulation<E> resumed(sc, h);
-  resumed.restore(c, "memory");
-  for (int k = 2000; k < 3000; ++k) resumed.step();
+  const auto run = cntdem::testing::run_straight_and_split<E>(sc, build_system(sc), 2000, 3000);
+  auto& straight = *run.straight;
+  auto& resumed = *run.resumed;
   EXPECT_EQ(resumed.download().x, straight.download().x);
   EXPECT_EQ(resumed.thermo().energy("substrate"), straight.thermo().energy("substrate"));
   // the wall came up 0.5 A/ps x t and pulled the tube: it is no longer at z = 0

@@ -29,7 +29,8 @@ nlohmann::json TensionSeries::record() const {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int m = 0;
   for (std::size_t k = 0; k <= peak; ++k)
-    if (strain_[k] <= upto) sx += strain_[k], sy += stress_[k], sxx += strain_[k] * strain_[k], sxy += strain_[k] * stress_[k], ++m;
+    if (strain_[k] <= upto)
+      sx += strain_[k], sy += stress_[k], sxx += strain_[k] * strain_[k], sxy += strain_[k] * stress_[k], ++m;
   if (!(stress_[peak] > 0)) {  // nothing to call a strength or a tensile modulus
     j["why"] = "the stress stayed compressive (largest " + std::to_string(stress_[peak]) +
                " GPa): no tensile peak, no modulus";

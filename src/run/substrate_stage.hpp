@@ -11,6 +11,7 @@
 #include "params/substrate_law.hpp"
 #include "params/tube_params.hpp"
 #include "run/force_stage.hpp"
+#include "run/spline_table.hpp"
 #include "scene/scene.hpp"
 #include "system/host_system.hpp"
 
@@ -35,13 +36,7 @@ SubstrateLaw<MemSpace> make_substrate_law(const TubeParams& p, double rho_v, dou
   const double D_cut = cutoff_gap / p.tube_radius;
   const SubstrateTable t = tabulate_substrate(p, rho_v, core_switch_D, D_cut);
   const int n = t.rep.intervals();
-  Kokkos::View<double* [8], MemSpace> coef("cntdem::substrate::table", n);
-  auto h = Kokkos::create_mirror_view(coef);
-  for (int k = 0; k < n; ++k) {
-    h(k, 0) = t.rep.a[k], h(k, 1) = t.rep.b[k], h(k, 2) = t.rep.c[k], h(k, 3) = t.rep.d[k];
-    h(k, 4) = t.att.a[k], h(k, 5) = t.att.b[k], h(k, 6) = t.att.c[k], h(k, 7) = t.att.d[k];
-  }
-  Kokkos::deep_copy(coef, h);
+  const auto coef = upload_spline_pair<MemSpace>(t.rep, t.att, "cntdem::substrate::table");
   SubstrateLaw<MemSpace> law;
   law.r = p.tube_radius;
   law.P_rep = t.power.rep;

@@ -6,6 +6,7 @@
 
 #include "params/tube_params.hpp"
 #include "params/vdw_eq2_table.hpp"
+#include "run/spline_table.hpp"
 #include "vdw_law.hpp"
 #include "vdw_law_float.hpp"
 #include "vdw_tabulated.hpp"
@@ -35,13 +36,7 @@ VdwEq2Tabulated<MemSpace> make_vdw_eq2_law(const TubeParams& p, double core_swit
                                            int intervals = kVdwEq2TableIntervals) {
   const double D_cut = p.cutoff / p.tube_radius - 2.0;
   const VdwEq2Table t = tabulate_vdw_eq2(p, core_switch_D, D_cut, intervals);
-  Kokkos::View<double* [8], MemSpace> coef("cntdem::vdw::eq2_table", intervals);
-  auto h = Kokkos::create_mirror_view(coef);
-  for (int k = 0; k < intervals; ++k) {
-    h(k, 0) = t.rep.a[k], h(k, 1) = t.rep.b[k], h(k, 2) = t.rep.c[k], h(k, 3) = t.rep.d[k];
-    h(k, 4) = t.att.a[k], h(k, 5) = t.att.b[k], h(k, 6) = t.att.c[k], h(k, 7) = t.att.d[k];
-  }
-  Kokkos::deep_copy(coef, h);
+  const auto coef = upload_spline_pair<MemSpace>(t.rep, t.att, "cntdem::vdw::eq2_table");
   VdwEq2Tabulated<MemSpace> law;
   law.four_eps = 4.0 * p.eps_prime;
   law.A = p.A;
