@@ -171,6 +171,9 @@ class Simulation {
   // (the bonds' couples make W slightly asymmetric). Needs the stress on.
   Tensor3 stress() const;
   bool stress_on() const { return stress_on_; }
+  // Strains the box after a move (the stage's deform_box; public only because
+  // nvcc accepts no device lambda in a private member function).
+  void deform_box(const ActionSpec& a);
   // Whether the current stage strains the box (deform_box).
   bool protocol_box_deformation() const { return protocol_.box_deformation() != nullptr; }
   double box_volume() const;
@@ -389,7 +392,7 @@ class Simulation {
   // The box's periodic edges now and at the current stage's start (deform_box
   // strains from there): checkpointed, and copied into s_.box after a restore.
   Kokkos::View<double*, Kokkos::HostSpace> box_state_{"cntdem::box_state", 6};
-  void deform_box(const ActionSpec& a);
+
   static std::vector<ThermoExtra> stress_extras(const Tensor3& sigma);
   double last_move_dt_ = 0;  // the step of the last position update (0 before any)
   std::vector<std::unique_ptr<ForceStage<ExecSpace>>> stages_;
