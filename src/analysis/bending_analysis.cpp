@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "effects/rippling.hpp"
 #include "scene/scene_types.hpp"
 
 namespace cntdem {
@@ -11,15 +12,6 @@ double chord(const std::vector<double>& x, int a, int b, double* out) {
   double l2 = 0;
   for (int c = 0; c < 3; ++c) out[c] = x[3 * b + c] - x[3 * a + c], l2 += out[c] * out[c];
   return std::sqrt(l2);
-}
-
-// The rippling parameters of the scene (critical curvature 0: linear).
-void bending_law_of(const Scene& scene, double& critical_curvature, double& ratio) {
-  critical_curvature = 0, ratio = 1;
-  if (!scene.has("rippling")) return;
-  const EffectParams& p = scene.effect_params.at("rippling");
-  critical_curvature = p.number("critical_curvature");
-  ratio = p.number("stiffness_ratio");
 }
 
 }  // namespace
@@ -50,15 +42,10 @@ double end_moment(const Scene& scene, const HostSystem& host, const StageSpec& s
   return std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
 }
 
-double law_moment(double EI, double kappa, double critical_curvature, double ratio) {
-  if (!(critical_curvature > 0) || kappa <= critical_curvature) return EI * kappa;
-  return EI * (critical_curvature + ratio * (kappa - critical_curvature));
-}
-
 double law_energy(double EI, double kappa, double critical_curvature, double ratio) {
+  // the bond law's E / k in the bending angle, here in the curvature (the same function)
   if (!(critical_curvature > 0) || kappa <= critical_curvature) return 0.5 * EI * kappa * kappa;
-  const double e = kappa - critical_curvature;
-  return EI * (critical_curvature * (0.5 * critical_curvature + e) + 0.5 * ratio * e * e);
+  return EI * BendingLaw::rippled_energy_per_stiffness(kappa, critical_curvature, ratio);
 }
 
 std::optional<BendingSeries> bending_series_for(const Scene& scene, const HostSystem& host) {
@@ -71,14 +58,15 @@ nlohmann::json bending_record(const Scene& scene, const HostSystem& host, const 
   const TubeLayout& t = host.tubes.at(0);
   const TubeParams& p = host.types.at(t.type);
   const double EI = p.youngs * p.bend_inertia;
-  double kc = 0, r = 1;
-  bending_law_of(scene, kc, r);
+  const BendingLaw law = bending_law(scene);
+  const double kc = law.critical_curvature, r = law.ratio;
   std::vector<double> kappa_per_nm, moment;
   for (std::size_t i = 0; i < s.moments().size(); ++i)
     kappa_per_nm.push_back(s.curvatures()[i] * 10), moment.push_back(s.moments()[i]);
   const double m_end = final_moment;
   const double kappa = chain_curvature(final_x, t.first, t.count);
-  // the curvature the law predicts for the final moment (inverting law_moment)
+  // the curvature the law predicts for the final moment (M = EI kappa, beyond kappa_c EI (kappa_c + r (kappa -
+  // kappa_c)))
   const double m_c = EI * kc;
   const double predicted = (kc > 0 && m_end > m_c) ? kc + (m_end - m_c) / (r * EI) : m_end / EI;
   nlohmann::json j = {{"type", "bending"},

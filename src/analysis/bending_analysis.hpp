@@ -22,10 +22,8 @@ double chain_curvature(const std::vector<double>& x, int first, int count);
 // tube 0 after k of its steps, with the action's ramp.
 double end_moment(const Scene& scene, const HostSystem& host, const StageSpec& stage, long k);
 
-// The moment a bond law carries at curvature kappa: EI kappa, or with
-// rippling EI kappa_c + r EI (kappa - kappa_c) past kappa_c (kernels/bending_law.hpp).
-double law_moment(double EI, double kappa, double critical_curvature, double ratio);
-// ... and the bending energy per length (eV/A) it stores there.
+// The bending energy per length (eV/A) the bond law stores at curvature kappa:
+// 1/2 EI kappa^2, or with rippling past kappa_c the law of kernels/bending_law.hpp.
 double law_energy(double EI, double kappa, double critical_curvature, double ratio);
 
 class BendingSeries {

@@ -7,6 +7,7 @@
 
 #include "system/host_system.hpp"
 #include "effects/effect_schema.hpp"
+#include "effects/rippling.hpp"
 #include "run/bond_stage.hpp"
 #include "run/force_stage.hpp"
 #include "run/fracture_stage.hpp"
@@ -16,17 +17,6 @@
 #include "scene/scene.hpp"
 
 namespace cntdem {
-
-// The bonds' bending law: rippling past a critical curvature when the scene
-// lists that effect (src/effects/rippling_effect.cpp), else linear.
-inline BendingLaw bending_law(const Scene& scene) {
-  BendingLaw law;
-  if (!scene.has("rippling")) return law;
-  const EffectParams& p = scene.effect_params.at("rippling");
-  law.critical_curvature = p.number("critical_curvature");
-  law.ratio = p.number("stiffness_ratio");
-  return law;
-}
 
 // Null when the effect has nothing to act on (bonds in a system of single
 // elements). `built`: the stages made so far, in the pipeline's order, for an
