@@ -55,17 +55,22 @@ class BondForces {
   }
 
   // Advance the bond memory by the motion of the last step (dt = 0 on the
-  // very first evaluation, when no motion has happened yet).
-  void compute(const S& s, double dt) {
+  // very first evaluation, when no motion has happened yet). remap: the last
+  // move's affine box remap per axis (StepContext::remap), a relative motion
+  // the velocities do not carry: it enters as the velocity remap d / dt of end
+  // j relative to end i.
+  void compute(const S& s, double dt, const double (&remap)[3] = {0, 0, 0}) {
+    const Vec3<double> affine = dt > 0 ? Vec3<double>{remap[0] / dt, remap[1] / dt, remap[2] / dt} : Vec3<double>{};
     if (mixed_)
-      compute_in<float>(s, dt, "cntdem::bond::parallel_bond_incremental_float");
+      compute_in<float>(s, dt, affine, "cntdem::bond::parallel_bond_incremental_float");
     else
-      compute_in<double>(s, dt, "cntdem::bond::parallel_bond_incremental");
+      compute_in<double>(s, dt, affine, "cntdem::bond::parallel_bond_incremental");
   }
 
   // The kernel with the spring law in scalar T (public: nvcc needs that for a lambda).
   template <class T>
-  void compute_in(const S& s, double dt, const char* label) {
+  void compute_in(const S& s, double dt, const Vec3<double> affine, const char* label) {
+    const bool remapped = affine.x != 0 || affine.y != 0 || affine.z != 0;
     auto x = s.x, v = s.v, w = s.omega;
     auto ends = s.bond_ends;
     auto stiff = s.bond_stiffness;
@@ -97,6 +102,11 @@ class BondForces {
           k.xj = k.xi + box.minimum_image(Vec3<double>{x(j, 0), x(j, 1), x(j, 2)} - k.xi);
           k.vi = {v(i, 0), v(i, 1), v(i, 2)};
           k.vj = {v(j, 0), v(j, 1), v(j, 2)};
+          if (remapped) {  // the box's affine motion of j relative to i (branch: other runs keep their bits)
+            k.vj.x += affine.x * (k.xj.x - k.xi.x);
+            k.vj.y += affine.y * (k.xj.y - k.xi.y);
+            k.vj.z += affine.z * (k.xj.z - k.xi.z);
+          }
           k.wi = {w(i, 0), w(i, 1), w(i, 2)};
           k.wj = {w(j, 0), w(j, 1), w(j, 2)};
           const BondStiffness st{stiff(b, 0), stiff(b, 1), stiff(b, 2), stiff(b, 3)};

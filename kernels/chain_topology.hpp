@@ -2,18 +2,20 @@
 // Chain topology from the bonds: per element the bonded neighbours along its chain
 // (chain_prev, chain_next; -1 at a free end), the connected piece of chain it belongs to
 // (fragment) and its position along that piece (chain_pos, from 0 at the piece's lower-id end).
-// The vdW exclusion (same fragment, |chain_pos difference| < exclusion_index), the multi rule's
-// tangents and stencils and the nearest rule's runs read these, so that a broken bond splits a
-// tube into two pieces whose facing ends then see each other through vdW.
+// The multi rule's tangents and stencils and the nearest rule's runs read these, so that a broken
+// bond splits a tube into two pieces for them. The vdW exclusion does not: it is by the tube as
+// built (SystemState::tube_loop), so the two faces of a broken bond, one bond length apart, never
+// meet in the tube-tube law's repulsive core.
 //
-// For the tubes built today (bonds between consecutive elements of each tube, a ring closed by
-// vdW and not by a bond) this is exactly the (tube, index) adjacency: chain_prev(i) = i - 1 and
-// chain_next(i) = i + 1 inside a tube, fragment = tube, chain_pos = index.
+// For open tubes as built (bonds between consecutive elements of each tube, a ring closed by vdW
+// and not by a bond) this is exactly the (tube, index) adjacency: chain_prev(i) = i - 1 and
+// chain_next(i) = i + 1 inside a tube, fragment = tube, chain_pos = index. A tube closed through
+// a periodic box is a loop: its first and last elements are each other's prev and next.
 //
 // Computed on the host, serially and in a fixed order (deterministic): at upload from the host
 // system's bonds, and again by recompute_chain_topology() from a mask of intact bonds (a fracture
 // effect's call after breaking bonds; the neighbour list must then be rebuilt, see
-// NeighborList::invalidate(), since its exclusion and run info are taken at a build).
+// NeighborList::invalidate(), since its run info is taken at a build).
 #include <Kokkos_Core.hpp>
 
 #include <algorithm>
@@ -28,14 +30,17 @@ namespace cntdem {
 
 struct ChainTopology {
   std::vector<int> prev, next, fragment, pos;
+  std::vector<int> loop;  // per element: its piece's length if that piece is a closed loop, else 0
 };
 
 // The topology of n elements joined by the bonds whose `active` flag is set (all of them when
-// `active` is empty). Each connected piece must be an open chain: an element with more than two
-// bonds, or a closed loop of bonds, is refused (std::invalid_argument). A piece is walked from
-// its lower-id end (chain_pos 0 there, prev = -1). Fragment ids: the piece that holds the first
-// (lowest-id) element of a tube gets that tube's id; every other piece, in order of its first
-// element, gets the next id above the largest tube id.
+// `active` is empty). Each connected piece is an open chain or a closed loop (a tube closed
+// through a periodic box); an element with more than two bonds is refused (std::invalid_argument).
+// An open piece is walked from its lower-id end (chain_pos 0 there, prev = -1); a loop from its
+// lowest id towards that element's first-bonded neighbour, with prev of the start the last
+// element walked and loop = its length. Fragment ids: the piece that holds the first (lowest-id)
+// element of a tube gets that tube's id; every other piece, in order of its first element, gets
+// the next id above the largest tube id.
 inline ChainTopology chain_topology(const int n, const std::vector<std::array<int, 2>>& bonds,
                                     const std::vector<int>& tube, const std::vector<unsigned char>& active = {}) {
   if (static_cast<int>(tube.size()) != n)
@@ -76,27 +81,56 @@ inline ChainTopology chain_topology(const int n, const std::vector<std::array<in
   t.next.assign(n, -1);
   t.fragment.assign(n, -1);
   t.pos.assign(n, 0);
+  t.loop.assign(n, 0);
   int next_id = max_tube + 1;
-  for (int head = 0; head < n; ++head) {
-    if (t.fragment[head] >= 0 || adj[head][1] >= 0) continue;  // visited, or inside a chain
-    const int id = (tube[head] >= 0 && first_of_tube[tube[head]] == head) ? tube[head] : next_id++;
-    int prev = -1, cur = head, pos = 0;
-    for (;;) {
-      t.fragment[cur] = id;
-      t.pos[cur] = pos++;
-      t.prev[cur] = prev;
-      // the neighbour that is not the one we came from (a head has at most one)
-      const int step = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
-      t.next[cur] = step;
-      if (step < 0) break;
-      prev = cur;
-      cur = step;
+  auto id_for = [&](const int first) {
+    return (tube[first] >= 0 && first_of_tube[tube[first]] == first) ? tube[first] : -1;
+  };
+  // Open pieces first (walked from their free ends), then loops: every element left is on one.
+  // Ids of pieces that are no tube's first go in order of each piece's lowest element.
+  std::vector<int> piece_min;  // lowest element of each piece that needs an id, in walk order
+  std::vector<std::vector<int>> pieces;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int head = 0; head < n; ++head) {
+      if (t.fragment[head] != -1) continue;
+      if (pass == 0 && adj[head][1] >= 0) continue;  // inside a chain, or on a loop
+      std::vector<int> walk;
+      int prev = -1, cur = head;
+      for (;;) {
+        walk.push_back(cur);
+        t.fragment[cur] = -2;  // visited; the id follows
+        // the neighbour that is not the one we came from (a head has at most one; a loop's start
+        // goes to its first-bonded neighbour)
+        const int step = (cur == head && pass == 1) ? adj[cur][0] : (adj[cur][0] == prev ? adj[cur][1] : adj[cur][0]);
+        if (step < 0 || step == head) break;
+        prev = cur;
+        cur = step;
+      }
+      const int len = static_cast<int>(walk.size());
+      if (pass == 1 && len < 3)
+        throw std::invalid_argument("chain topology: elements " + std::to_string(walk[0]) + " and " +
+                                    std::to_string(walk[len - 1]) + " are joined by two bonds");
+      for (int p = 0; p < len; ++p) {
+        const int e = walk[p];
+        t.pos[e] = p;
+        t.prev[e] = p > 0 ? walk[p - 1] : (pass == 1 ? walk[len - 1] : -1);
+        t.next[e] = p + 1 < len ? walk[p + 1] : (pass == 1 ? walk[0] : -1);
+        t.loop[e] = pass == 1 ? len : 0;
+      }
+      pieces.push_back(walk);
+      piece_min.push_back(*std::min_element(walk.begin(), walk.end()));
     }
+  // ids: a tube's first element names its piece; the others by lowest element
+  std::vector<std::size_t> order(pieces.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return piece_min[a] < piece_min[b]; });
+  for (const std::size_t k : order) {
+    int id = -1;
+    for (const int e : pieces[k])
+      if (id_for(e) >= 0) id = id_for(e);
+    if (id < 0) id = next_id++;
+    for (const int e : pieces[k]) t.fragment[e] = id;
   }
-  for (int i = 0; i < n; ++i)
-    if (t.fragment[i] < 0)
-      throw std::invalid_argument("chain topology: element " + std::to_string(i) +
-                                  " lies on a closed loop of bonds (a chain must have two free ends)");
   return t;
 }
 
@@ -104,7 +138,8 @@ inline ChainTopology chain_topology(const int n, const std::vector<std::array<in
 template <class ExecSpace>
 void set_chain_topology(const SystemState<ExecSpace>& s, const ChainTopology& t) {
   if (static_cast<int>(t.prev.size()) != s.n || static_cast<int>(t.next.size()) != s.n ||
-      static_cast<int>(t.fragment.size()) != s.n || static_cast<int>(t.pos.size()) != s.n)
+      static_cast<int>(t.fragment.size()) != s.n || static_cast<int>(t.pos.size()) != s.n ||
+      static_cast<int>(t.loop.size()) != s.n)
     throw std::invalid_argument("set_chain_topology: the topology does not match the state's " + std::to_string(s.n) +
                                 " elements");
   auto put = [](const typename SystemState<ExecSpace>::Int& v, const std::vector<int>& h) {
@@ -116,6 +151,15 @@ void set_chain_topology(const SystemState<ExecSpace>& s, const ChainTopology& t)
   put(s.chain_next, t.next);
   put(s.fragment, t.fragment);
   put(s.chain_pos, t.pos);
+}
+
+// The topology as built (every bond intact): also sets each element's tube_loop, which stays.
+template <class ExecSpace>
+void set_built_topology(const SystemState<ExecSpace>& s, const ChainTopology& t) {
+  set_chain_topology(s, t);
+  auto m = Kokkos::create_mirror_view(s.tube_loop);
+  for (int i = 0; i < s.n; ++i) m(i) = t.loop[i];
+  Kokkos::deep_copy(s.tube_loop, m);
 }
 
 // Recomputes the topology from the state's own bonds (s.bond_ends, s.tube), keeping those whose

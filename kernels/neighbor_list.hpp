@@ -35,7 +35,7 @@ using NeighborOffset = std::int64_t;  // index into the neighbour array
 struct NeighborParams {
   double cutoff = 0;        // interaction cutoff, A
   double skin = 0;          // Verlet skin, A
-  int exclusion_index = 0;  // same-fragment pairs with |chain_pos_i - chain_pos_j| < this are excluded
+  int exclusion_index = 0;  // same-tube pairs fewer than this many elements apart (as built) are excluded
   bool pair_info = false;   // also build pair_info() (the nearest vdW rule asks for it)
 };
 
@@ -43,11 +43,22 @@ struct NeighborParams {
 //   bit 0       the entry continues a chain run: neighbors(k-1) is a bonded chain neighbour of
 //               neighbors(k) (chain_prev or chain_next; for an intact tube: neighbors(k) ==
 //               neighbors(k-1) + 1, same tube) -- a property of the sorted row and the topology
-//               at the build, which the vdW pair rule's runs need;
+//               at the build, which the vdW pair rule's runs need; for the row's first entry,
+//               the row's last entry in that role (a closed loop's run across its id seam);
 //   bits 1..30  the position of i in row j, counted from the start of row j (the reverse entry:
 //               rows are symmetric). Lets a rule mark "i chose j" in j's own row, so that j finds
 //               the neighbours that chose it in one pass over its row, without atomics.
 struct NeighborPairInfo {
+  // Where a scan of row [row, end) must start so that no run is cut in two: the first entry
+  // that does not continue from the one before it (cyclically), or the row's start if every
+  // entry does (one run) or the first entry does not (every open chain's row).
+  template <class InfoView>
+  KOKKOS_INLINE_FUNCTION static NeighborOffset first_run_start(const InfoView& info, const NeighborOffset row,
+                                                               const NeighborOffset end) {
+    for (NeighborOffset k = row; k < end; ++k)
+      if (!continues_run(info(k))) return k;
+    return row;
+  }
   KOKKOS_INLINE_FUNCTION static int no_reverse() { return (1 << 30) - 1; }  // i missing from row j
   KOKKOS_INLINE_FUNCTION static int make(const int reverse_position, const bool continues_run) {
     return (reverse_position << 1) | (continues_run ? 1 : 0);
@@ -133,7 +144,7 @@ class NeighborList {
     stale_ = false;
   }
 
-  // The next needs_rebuild() says yes: the exclusion and the run info follow the chain topology
+  // The next needs_rebuild() says yes: the run info follows the chain topology
   // of the build, so a change of topology (recompute_chain_topology) must be followed by this.
   void invalidate() { stale_ = true; }
 
@@ -275,7 +286,7 @@ class NeighborList {
   template <class Visit>
   struct RowWalker {
     typename S::Vec x;
-    Kokkos::View<int*, mem> fragment, chain_pos, cell_of, start, sorted;
+    Kokkos::View<int*, mem> tube, index, tube_loop, cell_of, start, sorted;
     int n0, n1, n2, excl;
     double rc2;
     BoxImage box;
@@ -283,7 +294,7 @@ class NeighborList {
       const int c = cell_of(i);
       const int c0 = c / (n1 * n2), c1 = (c / n2) % n1, c2 = c % n2;
       const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
-      const int fi = fragment(i), pi = chain_pos(i);
+      const int ti = tube(i), pi = index(i);
       int f0, k0, f1, k1, f2, k2;
       cell_span(c0, n0, box.periodic[0], f0, k0);
       cell_span(c1, n1, box.periodic[1], f1, k1);
@@ -297,10 +308,7 @@ class NeighborList {
             for (int k = start(cc); k < start(cc + 1); ++k) {
               const int j = sorted(k);
               if (j == i) continue;
-              if (fragment(j) == fi) {
-                const int di = chain_pos(j) - pi;
-                if ((di < 0 ? -di : di) < excl) continue;
-              }
+              if (tube(j) == ti && chain_distance(index(j), pi, tube_loop(i)) < excl) continue;
               double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
               box.minimum_image(dx, dy, dz);
               if (dx * dx + dy * dy + dz * dz < rc2) visit(j);
@@ -344,8 +352,9 @@ class NeighborList {
   template <class Visitor>
   RowWalker<Visitor> row_walker(const S& s) const {
     return {s.x,
-            s.fragment,
-            s.chain_pos,
+            s.tube,
+            s.index,
+            s.tube_loop,
             cell_of_,
             cell_start_,
             sorted_,
@@ -422,7 +431,10 @@ class NeighborList {
           const NeighborOffset row = offsets(i), end = offsets(i + 1);
           for (NeighborOffset k = row; k < end; ++k) {
             const int j = nb(k);
-            const bool cont = k > row && (nb(k - 1) == prev(j) || nb(k - 1) == next(j));
+            // the row's first entry continues from its last where a closed loop's run wraps
+            // round the ids (the seam of a tube closed through the box); see first_run_start()
+            const int before = k > row ? nb(k - 1) : (end - row > 1 ? nb(end - 1) : -1);
+            const bool cont = before >= 0 && (before == prev(j) || before == next(j));
             NeighborOffset lo = offsets(j), hi = offsets(j + 1);  // first entry >= i in [lo, hi)
             const NeighborOffset first = lo, last = hi;
             while (lo < hi) {

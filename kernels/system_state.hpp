@@ -34,9 +34,15 @@ struct SystemState {
   Int tube, index, dof_mask;
   // Chain topology from the bonds (kernels/chain_topology.hpp): the bonded neighbours along the
   // chain (-1 at a free end), the connected piece of chain (initially the tube id) and the
-  // position along it (initially the index). The vdW exclusion, the multi rule's tangents and the
-  // nearest rule's runs read these, not (tube, index), so a broken bond splits a tube.
+  // position along it (initially the index). The multi rule's tangents and the nearest rule's
+  // runs read these, not (tube, index), so a broken bond splits a tube for them.
   Int chain_prev, chain_next, fragment, chain_pos;
+  // The length of the element's tube if it was built closed through a periodic box, else 0; set
+  // once. The vdW exclusion is by the tube as built: same tube and chain_distance(index, index,
+  // tube_loop) below the exclusion index, broken bonds or not -- the two faces of a broken bond
+  // sit one bond length apart, deep in the tube-tube law's repulsive core, which has no meaning
+  // for them (measured: a film's first break sent E_vdW from -1882 to +308 eV and shattered it).
+  Int tube_loop;
 
   // bonds: ends (i = end 0, j = end 1) and per-bond stiffnesses
   Kokkos::View<int* [2], mem_space> bond_ends;
@@ -46,6 +52,13 @@ struct SystemState {
   // element -> bond incidence (CSR); entry = 2*bond + end
   Int incidence_offsets, incidence;
 };
+
+// Elements apart along their chain (chain_pos difference), the shorter way round a closed loop
+// of `loop` elements (loop = 0: an open chain). The vdW exclusion compares this with its index.
+KOKKOS_INLINE_FUNCTION int chain_distance(const int pos_a, const int pos_b, const int loop) {
+  const int d = pos_a > pos_b ? pos_a - pos_b : pos_b - pos_a;
+  return (loop > 0 && loop - d < d) ? loop - d : d;
+}
 
 template <class ExecSpace>
 SystemState<ExecSpace> allocate_state(int n, int n_bonds) {
@@ -69,6 +82,7 @@ SystemState<ExecSpace> allocate_state(int n, int n_bonds) {
   s.chain_next = typename S::Int("cntdem::chain_next", n);
   s.fragment = typename S::Int("cntdem::fragment", n);
   s.chain_pos = typename S::Int("cntdem::chain_pos", n);
+  s.tube_loop = typename S::Int("cntdem::tube_loop", n);
   {  // no bonds yet: every element a chain of its own (set_chain_topology replaces this)
     auto frag = Kokkos::create_mirror_view(s.fragment);
     for (int i = 0; i < n; ++i) frag(i) = i;

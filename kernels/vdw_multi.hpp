@@ -14,8 +14,8 @@
 //
 // tau_j = (x_{j+1} - x_{j-1}) / 2 inside a chain, x_{j+1} - x_j or x_j - x_{j-1} at its ends, so a
 // term moves four elements: i, j and the two that define tau_j. Here j +- 1 are j's bonded chain
-// neighbours (SystemState::chain_next / chain_prev, from the bonds), and the chain exclusion is by
-// fragment and chain position, so a broken bond ends a chain. Forces are exactly -grad E
+// neighbours (SystemState::chain_next / chain_prev, from the bonds), so a broken bond ends a chain;
+// the chain exclusion is by the tube as built (SystemState::tube_loop). Forces are exactly -grad E
 // (gradients of the weight and of the tangent included) and sum to zero term by term.
 //
 // One kernel, no atomics, no stored pair data: element k adds, in the fixed order of its
@@ -79,8 +79,8 @@ class VdwMulti {
   // tangent ends sit within sqrt(rc^2 + (3 |tau|)^2); 3.5 spacings leave room for 17% stretch.
   static double list_cutoff(double rc, double spacing) { return std::sqrt(rc * rc + 12.25 * spacing * spacing); }
 
-  // exclusion_index: the neighbour list's (same-fragment pairs closer than that along the chain are
-  // not listed); a term needs one more, so its tangent ends are never excluded from the list.
+  // exclusion_index: the neighbour list's (same-tube pairs closer than that along the tube as built
+  // are not listed); a term needs one more, so its tangent ends are never excluded from the list.
   VdwMulti(const S& s, const Law& law, int exclusion_index, double list_cutoff)
       : law_(law),
         excl_(exclusion_index + 1),
@@ -122,7 +122,7 @@ class VdwMulti {
     tangents(s);
     auto x = s.x;
     auto f = s.force;
-    auto fragment = s.fragment, chain_pos = s.chain_pos;
+    auto tube = s.tube, index = s.index, tube_loop = s.tube_loop;
     auto chain_prev = s.chain_prev, chain_next = s.chain_next;
     auto offsets = nl.offsets();
     auto nb = nl.neighbors();
@@ -144,9 +144,7 @@ class VdwMulti {
           };
           auto line = [&](const int j) { return Vec3<double>{tau(j, 0), tau(j, 1), tau(j, 2)}; };
           auto allowed = [&](const int i, const int j) {  // chain exclusion, one wider than the list's
-            if (fragment(i) != fragment(j)) return true;
-            const int di = chain_pos(i) - chain_pos(j);
-            return (di < 0 ? -di : di) >= excl;
+            return tube(i) != tube(j) || chain_distance(index(i), index(j), tube_loop(i)) >= excl;
           };
           const int lk = link(k);
           const int k_prev = chain_prev(k), k_next = chain_next(k);  // -1 where lk says none
@@ -209,7 +207,7 @@ class VdwMulti {
   Tensor3 virial(const S& s, const NeighborList<ExecSpace>& nl) const {
     Kokkos::View<double* [9], mem> w("cntdem::vdw::virial", s.n);
     auto x = s.x;
-    auto fragment = s.fragment, chain_pos = s.chain_pos;
+    auto tube = s.tube, index = s.index, tube_loop = s.tube_loop;
     auto offsets = nl.offsets();
     auto nb = nl.neighbors();
     auto tau = tau_;
@@ -221,10 +219,7 @@ class VdwMulti {
         "cntdem::vdw::multi_virial", policy(0, s.n), KOKKOS_LAMBDA(const int k) {
           for (NeighborOffset r = offsets(k); r < offsets(k + 1); ++r) {
             const int i = nb(r);
-            if (fragment(i) == fragment(k)) {
-              const int di = chain_pos(i) - chain_pos(k);
-              if ((di < 0 ? -di : di) < excl) continue;
-            }
+            if (tube(i) == tube(k) && chain_distance(index(i), index(k), tube_loop(i)) < excl) continue;
             const Vec3<double> d =
                 box.minimum_image(Vec3<double>{x(k, 0) - x(i, 0), x(k, 1) - x(i, 1), x(k, 2) - x(i, 2)});
             const Vec3<double> t{tau(i, 0), tau(i, 1), tau(i, 2)};

@@ -133,9 +133,14 @@ class VdwNearest {
             ++nc;
             best = -1;
           };
-          const NeighborOffset end = offsets(i + 1);
+          const NeighborOffset row = offsets(i), end = offsets(i + 1);
+          // from a run's start: a closed loop's run may wrap round the row's ends (its id seam)
+          const NeighborOffset k0 = row < end && NeighborPairInfo::continues_run(info(row))
+                                        ? NeighborPairInfo::first_run_start(info, row, end)
+                                        : row;
           auto scan = [&](const auto& image) {
-            for (NeighborOffset k = offsets(i); k < end; ++k) {
+            for (NeighborOffset t = row; t < end; ++t) {
+              const NeighborOffset k = t + (k0 - row) < end ? t + (k0 - row) : t + (k0 - row) - (end - row);
               const int j = nb(k);
               double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
               image.minimum_image(dx, dy, dz);

@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
-        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate stress deform_box)
+        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate stress deform_box periodic_tube)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -124,3 +124,9 @@ set_tests_properties(scene_bending_rippling PROPERTIES PASS_REGULAR_EXPRESSION "
 add_test(NAME scene_substrate_adhesion
   COMMAND /bin/sh -c "rm -rf '${CMAKE_BINARY_DIR}/scene_substrate' && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/substrate_adhesion.toml' --quiet --threads 1 --no-plots --out '${CMAKE_BINARY_DIR}/scene_substrate' >/dev/null 2>&1; cd '${CMAKE_BINARY_DIR}/scene_substrate' && python3 -c \"import json; s = json.load(open('run.json'))['substrate']; a, b = s['energy_per_length_in_range_eV_per_nm'], s['law_minimum_energy_per_length_eV_per_nm']; print('adhesion', a, 'law', b); assert s['elements_in_range'] == 41 and abs(a / b - 1) < 1e-9 and -2.90 < b < -2.88\" && echo 'substrate: ok'")
 set_tests_properties(scene_substrate_adhesion PROPERTIES PASS_REGULAR_EXPRESSION "substrate: ok")
+# The film of box-spanning tubes end to end: its modulus is the tubes' E times their area fraction
+# of the box's yz section (2288.3 GPa x 16 x 324.93 A^2 / (191.352 A x 41.428 A) = 1500.7 GPa), it
+# fails in tension (a peak, every break in tension, each tube broken) and writes its picture.
+add_test(NAME scene_film_tension
+  COMMAND /bin/sh -c "rm -rf '${CMAKE_BINARY_DIR}/scene_film_tension' && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/film_tension.toml' --quiet --threads 2 --out '${CMAKE_BINARY_DIR}/scene_film_tension' >/dev/null 2>&1; cd '${CMAKE_BINARY_DIR}/scene_film_tension' && test -s stress_strain.png && python3 -c \"import json; r = json.load(open('run.json')); t, f = r['tension'], r['fracture']; print('modulus', t['modulus_GPa'], 'strength', t['strength_GPa'], 'breaks', f['broken_bonds']); assert abs(t['modulus_GPa'] / 1500.7 - 1) < 0.01 and 5 < t['strength_GPa'] < 20 and f['broken_bonds'] >= 16 and len({b['bond'] // 40 for b in f['breaks']}) == 16 and all(b['mode'] == 'tension' for b in f['breaks'])\" && echo 'film tension: ok'")
+set_tests_properties(scene_film_tension PROPERTIES PASS_REGULAR_EXPRESSION "film tension: ok")

@@ -1,8 +1,7 @@
 // Chain topology from the bonds (kernels/chain_topology.hpp): for intact tubes it is the
 // (tube, index) adjacency the kernels used before; a removed bond splits a tube into two
-// fragments (free ends, chain positions restarting) whose facing ends then see each other through
-// vdW -- in the neighbour list and in the energy, for both pair rules, exactly as two separate
-// tubes at the same positions would.
+// fragments (free ends, chain positions restarting) for the runs and tangents, while the vdW
+// exclusion stays that of the tube as built; a tube closed through a periodic box is a loop.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -165,11 +164,10 @@ TYPED_TEST(ChainTopologyTest, RecomputeFromBondMaskSplitsATube) {
   expect_tube_index_adjacency(h, download_topology(s));
 }
 
-// Bonds that do not make open chains are refused, as are masks and ends that do not fit.
-TYPED_TEST(ChainTopologyTest, RefusesBranchesLoopsAndBadInput) {
+// Branching bonds and doubled bonds are refused, as are masks and ends that do not fit.
+TYPED_TEST(ChainTopologyTest, RefusesBranchesDoubledBondsAndBadInput) {
   const std::vector<int> tube(4, 0);
   EXPECT_THROW(chain_topology(4, {{0, 1}, {1, 2}, {1, 3}}, tube), std::invalid_argument);  // branch
-  EXPECT_THROW(chain_topology(4, {{0, 1}, {1, 2}, {2, 0}}, tube), std::invalid_argument);  // loop
   EXPECT_THROW(chain_topology(4, {{0, 1}, {0, 1}}, tube), std::invalid_argument);          // doubled bond
   EXPECT_THROW(chain_topology(4, {{0, 4}}, tube), std::invalid_argument);
   EXPECT_THROW(chain_topology(4, {{2, 2}}, tube), std::invalid_argument);
@@ -181,14 +179,14 @@ TYPED_TEST(ChainTopologyTest, RefusesBranchesLoopsAndBadInput) {
   EXPECT_EQ(t.prev, (std::vector<int>{1, -1, 3, 0}));
   EXPECT_EQ(t.next, (std::vector<int>{3, 0, -1, 2}));
   EXPECT_EQ(t.pos, (std::vector<int>{1, 0, 3, 2}));
-  EXPECT_EQ(t.fragment, (std::vector<int>(4, 1)));  // not headed by tube 0's first element: a new id
+  EXPECT_EQ(t.fragment, (std::vector<int>(4, 0)));  // it holds tube 0's first element: that tube's id
 }
 
-// A tube with its middle bond removed: the facing ends are listed as a vdW pair (the exclusion
-// no longer hides them), the list and the vdW energy and forces of the bent split tube are those
-// of two separate tubes at the same positions, and the energy differs from the intact tube's.
+// A tube with its middle bond removed keeps its vdW exclusion as built: the facing ends, one bond
+// length apart (deep in the tube-tube law's core), are not listed, the split tube's rows are the
+// intact tube's, while two tubes built apart at the same positions do list their facing ends.
 // Both pair rules; and the recompute path (with NeighborList::invalidate) lists the same pairs.
-TYPED_TEST(ChainTopologyTest, SplitTubeEndsInteractThroughVdw) {
+TYPED_TEST(ChainTopologyTest, SplitTubeKeepsItsExclusion) {
   using E = TypeParam;
   for (const std::string rule : {"nearest", "multi"}) {
     SCOPED_TRACE(rule);
@@ -207,32 +205,55 @@ TYPED_TEST(ChainTopologyTest, SplitTubeEndsInteractThroughVdw) {
     const auto& nl_intact = intact.vdw()->neighbors();
     const auto& nl_split = split.vdw()->neighbors();
     EXPECT_FALSE(listed(nl_intact, 19, 20));
-    EXPECT_TRUE(listed(nl_split, 19, 20));
-    EXPECT_TRUE(listed(nl_split, 20, 19));
-    EXPECT_FALSE(listed(nl_split, 18, 19));  // inside a fragment the exclusion holds
-    EXPECT_EQ(rows(nl_split, 40), rows(pair.vdw()->neighbors(), 40));
-
-    const double e_intact = intact.thermo().energy("vdw"), e_split = split.thermo().energy("vdw");
+    EXPECT_FALSE(listed(nl_split, 19, 20));
+    EXPECT_FALSE(listed(nl_split, 18, 21));
+    EXPECT_TRUE(listed(pair.vdw()->neighbors(), 19, 20));
+    EXPECT_TRUE(listed(pair.vdw()->neighbors(), 20, 19));
+    EXPECT_EQ(rows(nl_split, 40), rows(nl_intact, 40));
+    const double e_split = split.thermo().energy("vdw");
     EXPECT_TRUE(std::isfinite(e_split));
-    EXPECT_NE(e_split, e_intact);
-    EXPECT_GT(std::fabs(e_split - e_intact), 1.0);  // eV: the facing ends' contact
-    EXPECT_EQ(e_split, pair.thermo().energy("vdw"));
-    const HostState fs = split.download(), fp = pair.download();
-    EXPECT_EQ(fs.force, fp.force);
+    EXPECT_EQ(e_split, intact.thermo().energy("vdw"));
+    EXPECT_GT(pair.thermo().energy("vdw"), e_split + 1.0);  // eV: the separate tubes' facing ends repel
 
     // the recompute path on the intact tube's state, with a list of its own
     const auto s = intact.state();
     NeighborList<E> nl(s, vdw_neighbor_params(one, h.types.at(0)));
     nl.build(s);
-    EXPECT_FALSE(listed(nl, 19, 20));
+    const auto before = rows(nl, 40);
     std::vector<unsigned char> mask(s.n_bonds, 1);
     mask[19] = 0;
     recompute_chain_topology(s, mask);
     EXPECT_FALSE(nl.needs_rebuild(s));  // nothing moved ...
     nl.invalidate();
-    EXPECT_TRUE(nl.needs_rebuild(s));  // ... but the topology changed
+    EXPECT_TRUE(nl.needs_rebuild(s));  // ... but the topology changed (the runs)
     nl.build(s);
-    EXPECT_TRUE(listed(nl, 19, 20));
-    EXPECT_TRUE(listed(nl, 20, 19));
+    EXPECT_FALSE(listed(nl, 19, 20));
+    EXPECT_EQ(rows(nl, 40), before);
   }
+}
+
+// A closed loop (a tube closed through a periodic box: bonds 0-1, 1-2, ..., 4-0) is walked from
+// its lowest id, its ends joined (prev of 0 is 4), with its length in loop; the chain distance
+// goes the shorter way round, so the seam's neighbours are 1 apart, as the vdW exclusion needs.
+// Breaking one bond opens it into a chain walked from its lower free end.
+TYPED_TEST(ChainTopologyTest, ClosedLoopsJoinTheirEnds) {
+  const std::vector<int> tube = {0, 0, 0, 0, 0, 1, 1};
+  const std::vector<std::array<int, 2>> bonds = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 0}, {5, 6}};
+  const ChainTopology t = chain_topology(7, bonds, tube);
+  EXPECT_EQ(t.prev, (std::vector<int>{4, 0, 1, 2, 3, -1, 5}));
+  EXPECT_EQ(t.next, (std::vector<int>{1, 2, 3, 4, 0, 6, -1}));
+  EXPECT_EQ(t.pos, (std::vector<int>{0, 1, 2, 3, 4, 0, 1}));
+  EXPECT_EQ(t.fragment, (std::vector<int>{0, 0, 0, 0, 0, 1, 1}));
+  EXPECT_EQ(t.loop, (std::vector<int>{5, 5, 5, 5, 5, 0, 0}));
+  EXPECT_EQ(chain_distance(t.pos[0], t.pos[4], t.loop[0]), 1);  // across the seam
+  EXPECT_EQ(chain_distance(t.pos[1], t.pos[4], t.loop[0]), 2);
+  EXPECT_EQ(chain_distance(t.pos[0], t.pos[2], t.loop[0]), 2);
+  EXPECT_EQ(chain_distance(0, 4, 0), 4);  // an open chain: no way round
+  // bond 2-3 broken: the open chain 2-1-0-4-3, walked from its lower free end 2
+  const ChainTopology u = chain_topology(7, bonds, tube, {1, 1, 0, 1, 1, 1});
+  EXPECT_EQ(u.pos, (std::vector<int>{2, 1, 0, 4, 3, 0, 1}));
+  EXPECT_EQ(u.prev, (std::vector<int>{1, 2, -1, 4, 0, -1, 5}));
+  EXPECT_EQ(u.next, (std::vector<int>{4, 0, 1, -1, 3, 6, -1}));
+  EXPECT_EQ(u.loop, (std::vector<int>(7, 0)));
+  EXPECT_EQ(u.fragment, (std::vector<int>{0, 0, 0, 0, 0, 1, 1}));
 }

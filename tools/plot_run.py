@@ -315,19 +315,21 @@ def plot_stress_strain(title, path, tension):
         print("plot_run: too few tension samples; stress_strain.png not written", file=sys.stderr)
         return None
     a = tension.get("axis", "x")
+    # GPa for stiff systems (a film of spanning tubes), MPa for soft ones (sliding tubes)
+    unit, k = ("GPa", 1.0) if np.nanmax(np.abs(stress)) >= 1.0 else ("MPa", 1000.0)
     fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
-    ax.plot(strain * 100, stress * 1000, ".-", ms=3, label="run")
+    ax.plot(strain * 100, stress * k, ".-", ms=3, label="run")
     if "modulus_GPa" in tension:
         e = np.linspace(0, float(tension["modulus_fit_max_strain"]) * 2, 10)
-        ax.plot(e * 100, float(tension["modulus_GPa"]) * e * 1000, "--", color="C1",
-                label=f"modulus {float(tension['modulus_GPa']) * 1000:.3g} MPa (fit to "
+        ax.plot(e * 100, float(tension["modulus_GPa"]) * e * k, "--", color="C1",
+                label=f"modulus {float(tension['modulus_GPa']) * k:.4g} {unit} (fit to "
                       f"{float(tension['modulus_fit_max_strain']) * 100:.2g}% strain)")
     if "strength_GPa" in tension:
-        ax.plot([float(tension["strain_at_strength"]) * 100], [float(tension["strength_GPa"]) * 1000], "v",
-                color="C3", label=f"strength {float(tension['strength_GPa']) * 1000:.3g} MPa")
+        ax.plot([float(tension["strain_at_strength"]) * 100], [float(tension["strength_GPa"]) * k], "v",
+                color="C3", label=f"strength {float(tension['strength_GPa']) * k:.4g} {unit}")
     ax.axhline(0, color="0.7", lw=0.6)
     ax.set_xlabel(f"strain of the box along {a} [%]")
-    ax.set_ylabel(f"stress {a}{a} [MPa] (tension positive)")
+    ax.set_ylabel(f"stress {a}{a} [{unit}] (tension positive)")
     ax.set_title(f"{title}: stress-strain", fontsize="medium")
     ax.legend(fontsize="small")
     save_figure(fig, path, dpi=150)

@@ -65,7 +65,7 @@ class VdwProbe {
     for (int i = 0; i < h.n; ++i) tube(i) = h.tube[i], index(i) = h.index[i];
     Kokkos::deep_copy(s.tube, tube);
     Kokkos::deep_copy(s.index, index);
-    set_chain_topology(s, chain_topology(h.n, h.bonds, h.tube));  // no bond forces, but the chains' exclusion
+    set_built_topology(s, chain_topology(h.n, h.bonds, h.tube));  // no bond forces, but the chains' exclusion
     return s;
   }
   int n_;

@@ -17,7 +17,7 @@ class BondStage final : public ForceStage<ExecSpace> {
   std::string label() const override { return "bonds"; }
   // the incremental law integrates the relative motion over the increment
   void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) override {
-    timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, step.increment); });
+    timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, step.increment, step.remap); });
     timers.time("bonds::gather", [&] { bonds_.gather(s); });
   }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }

@@ -23,6 +23,10 @@ struct StepContext {
   double time = 0;       // ps, at the start of the step
   double dt = 0;         // ps, the run's time step
   double increment = 0;  // ps, the time over which the current velocities moved the system (0 at first)
+  // The last move's affine box remap (deform_box, remap = x), per axis: the extra relative
+  // displacement it gave every pair, as a fraction of their separation now (1 - L_old/L_new).
+  // Laws that integrate relative motion (incremental bonds) add it; velocities do not carry it.
+  double remap[3] = {0, 0, 0};
 };
 
 // The per-bond loads of the last force evaluation, for effects that read them

@@ -220,6 +220,7 @@ class Simulation {
     if (protocol_.apply_drives(s_, step_, dt_, timers_)) after_effect("actions");
     last_move_dt_ = integrator_->move(s_, integration());
     after_effect("integration");
+    for (int c = 0; c < 3; ++c) box_remap_(c) = 0;
     if (protocol_.box_deformation()) deform_box(*protocol_.box_deformation());
     run_hook(&ForceStage<ExecSpace>::end_of_step, context());
     ++step_;
@@ -309,7 +310,9 @@ class Simulation {
   }
 
  private:
-  StepContext context() const { return {step_, time_, dt_, last_move_dt_}; }
+  StepContext context() const {
+    return {step_, time_, dt_, last_move_dt_, {box_remap_(0), box_remap_(1), box_remap_(2)}};
+  }
   IntegrationContext<ExecSpace> integration() {
     guard_.step = step_;
     return {dt_, protocol_.damping(), protocol_.damped(), &guard_, &timers_};
@@ -392,6 +395,8 @@ class Simulation {
   // The box's periodic edges now and at the current stage's start (deform_box
   // strains from there): checkpointed, and copied into s_.box after a restore.
   Kokkos::View<double*, Kokkos::HostSpace> box_state_{"cntdem::box_state", 6};
+  // the last move's affine remap per axis, 1 - L_old/L_new (StepContext::remap); 0 without one
+  Kokkos::View<double*, Kokkos::HostSpace> box_remap_{"cntdem::box_remap", 3};
 
   static std::vector<ThermoExtra> stress_extras(const Tensor3& sigma);
   double last_move_dt_ = 0;  // the step of the last position update (0 before any)
@@ -507,6 +512,7 @@ auto Simulation<ExecSpace>::deform_box(const ActionSpec& a) -> void {
           "cntdem::actions::deform_box", Kokkos::RangePolicy<ExecSpace>(0, s_.n),
           KOKKOS_LAMBDA(const int i) { x(i, c) = lo + (x(i, c) - lo) * ratio; });
     });
+    box_remap_(c) = 1.0 - 1.0 / ratio;
   }
   s_.box.length[c] = L;
   box_state_(c) = L;

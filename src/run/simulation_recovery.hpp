@@ -266,6 +266,7 @@ auto Simulation<ExecSpace>::register_state() -> void {
   // the box's edges (they change under deform_box) and those at the stage's start
   for (int c = 0; c < 3; ++c) box_state_(c) = box_state_(3 + c) = s_.box.length[c];
   registry_.add("box.length", box_state_, {Rule::finite()});
+  registry_.add("box.remap", box_remap_, {Rule::finite()});
   for (const auto& st : stages_) st->checkpoint_views(registry_);
 }
 

@@ -33,6 +33,9 @@ struct TubeSpec {
   int elements = 0;
   Vector3 center{0, 0, 0};     // A
   Vector3 direction{1, 0, 0};  // unit vector
+  // The tube closes through the periodic box: its last element bonds to its first across the
+  // edge its direction (an axis) points along, so it spans the box and carries a strained box's load.
+  bool periodic = false;
 };
 
 struct GroupSpec {

@@ -298,6 +298,7 @@ void read_tubes(Reader& root, Scene& sc) {
         std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] + t.direction[2] * t.direction[2]);
     if (!(dn > 1e-12) || !std::isfinite(dn)) r.fail("direction", "must be a nonzero finite vector");
     for (double& c : t.direction) c /= dn;
+    t.periodic = r.boolean("periodic", false);
     r.finish();
     for (const auto& o : sc.tubes)
       if (o.name == t.name) r.fail("name", "duplicate tube name \"" + t.name + "\"");
@@ -1070,6 +1071,21 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                                ": deform_box strains a periodic edge ([box] periodic, or a film or bundle generator)");
         sc.output.stress = true;  // what a strained box is for
       }
+  }
+  for (std::size_t k = 0; k < sc.tubes.size(); ++k) {  // a tube closed through the box: along a periodic axis
+    const TubeSpec& t = sc.tubes[k];
+    if (!t.periodic) continue;
+    const std::string key = "tube[" + std::to_string(k) + "].periodic";
+    int axis = -1;
+    for (int a = 0; a < 3; ++a)
+      if (std::fabs(std::fabs(t.direction[a]) - 1.0) < 1e-12) axis = a;
+    if (axis < 0) throw SceneError(source, key, "a tube closed through the box needs a direction along x, y or z");
+    if (t.elements < 3)  // two elements would be half a box apart: no minimum image
+      throw SceneError(source, "tube[" + std::to_string(k) + "].elements",
+                       "a tube closed through the box needs at least 3 elements, got " + std::to_string(t.elements));
+    if (!sc.box.given || !sc.box.periodic[axis])
+      throw SceneError(source, key,
+                       std::string("a tube closed through the box needs a [box] periodic along ") + "xyz"[axis]);
   }
   if (sc.output.stress && !sc.box.given && sc.generator.type == GeneratorType::None)
     throw SceneError(source, "output.stress", "needs a [box]: the stress is the virial over the box's volume");

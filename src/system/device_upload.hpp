@@ -76,7 +76,7 @@ SystemState<ExecSpace> upload_system(const Scene& scene, const HostSystem& host)
   Kokkos::deep_copy(s.incidence_offsets, offs);
   Kokkos::deep_copy(s.incidence, inc);
   // chain neighbours, fragments and chain positions from the bonds (kernels/chain_topology.hpp)
-  set_chain_topology(s, chain_topology(host.n, host.bonds, host.tube));
+  set_built_topology(s, chain_topology(host.n, host.bonds, host.tube));
   s.box = simulation_box(scene, host);  // before any stage forms bonds or lists
   return s;
 }

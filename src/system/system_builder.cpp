@@ -1,6 +1,9 @@
 // Builds straight tubes with Eigen: element centres along the axis at the
 // bond spacing T, orientations taking the body x axis onto the tube axis.
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "system/host_system.hpp"
@@ -58,8 +61,30 @@ HostSystem build_system(const Scene& scene) {
     lay.frame = {frame.w(), frame.x(), frame.y(), frame.z()};
     s.tubes.push_back(lay);
 
+    // A tube closed through the box fills its periodic edge exactly: N elements at the bond
+    // spacing T must make the edge length, so that every bond, the one across the edge too, starts
+    // at its rest length (a mismatch would be a hidden prestrain).
+    double spacing = p.spacing;
+    if (spec.periodic) {
+      int axis = 0;
+      for (int a = 0; a < 3; ++a)
+        if (std::fabs(spec.direction[a]) > 0.5) axis = a;
+      const double edge = s.box.hi[axis] - s.box.lo[axis], span = spec.elements * p.spacing;
+      if (!(std::fabs(edge - span) <= 1e-6 * span)) {
+        char msg[512];
+        std::snprintf(msg, sizeof msg,
+                      "a tube closed through the box must fill its edge: %d elements at the bond spacing %.10g A "
+                      "make %.10g A, the box's %c edge is %.10g A (set the edge to %.10g A, or use %d elements: "
+                      "%.10g A)",
+                      spec.elements, p.spacing, span, "xyz"[axis], edge, span,
+                      std::max(2, static_cast<int>(std::lround(edge / p.spacing))),
+                      std::max(2, static_cast<int>(std::lround(edge / p.spacing))) * p.spacing);
+        throw SceneError(scene.source, "tube[" + std::to_string(k) + "].elements", msg);
+      }
+      spacing = edge / spec.elements;
+    }
     for (int e = 0; e < spec.elements; ++e, ++id) {
-      const Eigen::Vector3d pos = c + dir * ((e - 0.5 * (spec.elements - 1)) * p.spacing);
+      const Eigen::Vector3d pos = c + dir * ((e - 0.5 * (spec.elements - 1)) * spacing);
       for (int d = 0; d < 3; ++d) s.x[3 * id + d] = pos[d];
       s.q[4 * id + 0] = frame.w();
       s.q[4 * id + 1] = frame.x();
@@ -75,6 +100,10 @@ HostSystem build_system(const Scene& scene) {
         s.bonds.push_back({id - 1, id});
         s.bond_tube.push_back(static_cast<int>(k));
       }
+    }
+    if (spec.periodic) {  // the bond across the edge, last to first (bonds use the minimum image)
+      s.bonds.push_back({id - 1, lay.first});
+      s.bond_tube.push_back(static_cast<int>(k));
     }
   }
   return s;
