@@ -79,6 +79,7 @@ add_library(cntdem_scene STATIC
   src/effects/vdw_effect.cpp
   src/effects/local_damping_effect.cpp
   src/effects/viscous_damping_effect.cpp
+  src/effects/thermostat_effect.cpp
   src/scene/quantity.cpp
   src/scene/scene_parser.cpp
   src/scene/builtin_scenes.cpp)

@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
-        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate stress deform_box periodic_tube)
+        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate stress deform_box periodic_tube thermostat)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")
@@ -130,3 +130,7 @@ set_tests_properties(scene_substrate_adhesion PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME scene_film_tension
   COMMAND /bin/sh -c "rm -rf '${CMAKE_BINARY_DIR}/scene_film_tension' && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/film_tension.toml' --quiet --threads 2 --out '${CMAKE_BINARY_DIR}/scene_film_tension' >/dev/null 2>&1; cd '${CMAKE_BINARY_DIR}/scene_film_tension' && test -s stress_strain.png && python3 -c \"import json; r = json.load(open('run.json')); t, f = r['tension'], r['fracture']; print('modulus', t['modulus_GPa'], 'strength', t['strength_GPa'], 'breaks', f['broken_bonds']); assert abs(t['modulus_GPa'] / 1500.7 - 1) < 0.01 and 5 < t['strength_GPa'] < 20 and f['broken_bonds'] >= 16 and len({b['bond'] // 40 for b in f['breaks']}) == 16 and all(b['mode'] == 'tension' for b in f['breaks'])\" && echo 'film tension: ok'")
 set_tests_properties(scene_film_tension PROPERTIES PASS_REGULAR_EXPRESSION "film tension: ok")
+# A thermal run is the same on 1 and 2 threads: the noise is keyed by (seed, element, step).
+add_test(NAME scene_thermal_chain_threads
+  COMMAND /bin/sh -c "rm -rf '${CMAKE_BINARY_DIR}/scene_thermal_1' '${CMAKE_BINARY_DIR}/scene_thermal_2' && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/thermal_chain.toml' --quiet --threads 1 --no-plots --set 'stage[0].steps=3000' --out '${CMAKE_BINARY_DIR}/scene_thermal_1' >/dev/null 2>&1 && '$<TARGET_FILE:cntdem>' run '${CMAKE_SOURCE_DIR}/configs/thermal_chain.toml' --quiet --threads 2 --no-plots --set 'stage[0].steps=3000' --out '${CMAKE_BINARY_DIR}/scene_thermal_2' >/dev/null 2>&1 && cmp '${CMAKE_BINARY_DIR}/scene_thermal_1/thermo.log' '${CMAKE_BINARY_DIR}/scene_thermal_2/thermo.log' && echo 'threads: same bits'")
+set_tests_properties(scene_thermal_chain_threads PROPERTIES PASS_REGULAR_EXPRESSION "threads: same bits" PROCESSORS 2)

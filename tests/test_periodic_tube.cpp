@@ -82,10 +82,10 @@ TYPED_TEST(PeriodicTube, SeamIsExcludedFromVdw) {
   using E = TypeParam;
   for (const std::string rule : {"nearest", "multi"}) {
     SCOPED_TRACE(rule);
-    const Scene sc = parse_paper_scene(
-        closed_tubes(30, "\"bonds\", \"vdw\"", {{0.0, 0}},
-                     "[vdw]\nrule = \"" + rule + "\"\nskin = \"2 A\"\n[[stage]]\nsteps = 1\n"),
-        "test");
+    const Scene sc =
+        parse_paper_scene(closed_tubes(30, "\"bonds\", \"vdw\"", {{0.0, 0}},
+                                       "[vdw]\nrule = \"" + rule + "\"\nskin = \"2 A\"\n[[stage]]\nsteps = 1\n"),
+                          "test");
     Simulation<E> sim(sc, build_system(sc));
     sim.compute_forces();
     EXPECT_EQ(sim.thermo().energy("vdw"), 0.0);
@@ -102,10 +102,10 @@ TYPED_TEST(PeriodicTube, SideBySideEnergyDoesNotSeeTheSeams) {
     SCOPED_TRACE(rule);
     double energy[2];
     for (int shift = 0; shift < 2; ++shift) {
-      const Scene sc = parse_paper_scene(closed_tubes(n, "\"bonds\", \"vdw\"", {{0.0, 0}, {mwcnt().L0, 7 * shift}},
-                                                      "[vdw]\nrule = \"" + rule +
-                                                          "\"\nskin = \"2 A\"\n[[stage]]\nsteps = 1\n"),
-                                         "test");
+      const Scene sc =
+          parse_paper_scene(closed_tubes(n, "\"bonds\", \"vdw\"", {{0.0, 0}, {mwcnt().L0, 7 * shift}},
+                                         "[vdw]\nrule = \"" + rule + "\"\nskin = \"2 A\"\n[[stage]]\nsteps = 1\n"),
+                            "test");
       Simulation<E> sim(sc, build_system(sc));
       sim.compute_forces();
       energy[shift] = sim.thermo().energy("vdw");

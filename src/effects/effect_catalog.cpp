@@ -10,7 +10,8 @@ namespace {
 
 // The registry: one line per effect, whose src/effects/<name>_effect.cpp
 // defines <name>_effect_schema().
-#define CNTDEM_EFFECTS(X) X(bonds) X(fracture) X(rippling) X(vdw) X(substrate) X(local_damping) X(viscous_damping)
+#define CNTDEM_EFFECTS(X) \
+  X(bonds) X(fracture) X(rippling) X(vdw) X(substrate) X(local_damping) X(viscous_damping) X(thermostat)
 
 #define CNTDEM_DECLARE_EFFECT(name) EffectSchema name##_effect_schema();
 }  // namespace

@@ -24,6 +24,9 @@ inline constexpr double accel_A_ps2_per_eV_A_amu = elementary_charge_C / amu_kg 
 // (Not constexpr-computable via std::sqrt in C++17; tested against 1/sqrt(accel).)
 inline constexpr double ps_per_sqrt_amu_A2_per_eV = 0.010180505710759414;
 
+// Boltzmann constant, eV/K (exact SI: 1.380649e-23 J/K over the elementary charge)
+inline constexpr double boltzmann_eV_K = 1.380649e-23 / elementary_charge_C;
+
 // ---- carbon / graphene ----
 // The paper counts 12 amu per atom (240 atoms -> 2880 amu); natural carbon (12.011) would give 2882.6.
 inline constexpr double carbon_mass_amu = 12.0;

@@ -27,6 +27,15 @@ struct StepContext {
   // displacement it gave every pair, as a fraction of their separation now (1 - L_old/L_new).
   // Laws that integrate relative motion (incremental bonds) add it; velocities do not carry it.
   double remap[3] = {0, 0, 0};
+  int stage = -1;       // index of the protocol stage being run (-1 before the first)
+  double progress = 0;  // of that stage at this step, in [0, 1]
+};
+
+// A thermo quantity besides the energies (the stress components, the thermostat's temperatures):
+// thermo.log column "<name>[<unit>]", H5MD observable <name>, run.json "<name>_<unit>".
+struct ThermoExtra {
+  std::string name, unit;
+  double value = 0;
 };
 
 // The per-bond loads of the last force evaluation, for effects that read them
@@ -60,6 +69,9 @@ class ForceStage {
   virtual bool virial(const SystemState<ExecSpace>&, Tensor3&) const { return false; }
   // The energy terms of the last compute, by the schema's names ("bond" -> E_bond).
   virtual std::vector<std::pair<std::string, double>> energies() const = 0;
+  // Thermo quantities of the stage besides energies, now (the same names every call; with
+  // measure = false only the names, for the column headers).
+  virtual std::vector<ThermoExtra> thermo_extras(const SystemState<ExecSpace>&, bool /*measure*/) { return {}; }
   // A run-time check after a checked step (throws with the reason), and what
   // the effect adds to the run record (e.g. neighbour-list statistics).
   virtual void check() const {}

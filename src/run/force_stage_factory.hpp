@@ -12,6 +12,7 @@
 #include "run/force_stage.hpp"
 #include "run/fracture_stage.hpp"
 #include "run/substrate_stage.hpp"
+#include "run/thermostat_stage.hpp"
 #include "run/total_bond_stage.hpp"
 #include "run/vdw_stage.hpp"
 #include "scene/scene.hpp"
@@ -43,6 +44,7 @@ std::unique_ptr<ForceStage<ExecSpace>> make_force_stage(
     return std::make_unique<VdwStage<ExecSpace>>(s, scene, p, vdw_neighbor_params(scene, p));
   }
   if (effect.name == "substrate") return std::make_unique<SubstrateStage<ExecSpace>>(s, scene, host);
+  if (effect.name == "thermostat") return std::make_unique<ThermostatStage<ExecSpace>>(scene);
   throw std::logic_error("effect '" + effect.name + "' runs in the force evaluation but has no force stage");
 }
 

@@ -35,12 +35,6 @@ namespace cntdem {
 // Energies and health at one step, measured between the force evaluation and
 // the position update (x and F at time t; velocities at t - dt/2 for leapfrog,
 // at t for velocity Verlet).
-// A thermo quantity besides the energies (the stress components): thermo.log
-// column "<name>[<unit>]", H5MD observable <name>, run.json "<name>_<unit>".
-struct ThermoExtra {
-  std::string name, unit;
-  double value = 0;
-};
 
 struct Thermo {
   long step = 0;
@@ -163,6 +157,8 @@ class Simulation {
     if (stress_on_) t.extras = stress_extras(Tensor3{});
     for (int c = 0; c < 3; ++c)
       if (stress_on_ && s_.box.periodic[c]) t.extras.push_back({std::string("box_") + "xyz"[c], "A", 0.0});
+    for (const auto& st : stages_)
+      for (const auto& x : st->thermo_extras(s_, false)) t.extras.push_back(x);
     return t;
   }
   // The virial stress of the whole system at the last force evaluation,
@@ -311,7 +307,13 @@ class Simulation {
 
  private:
   StepContext context() const {
-    return {step_, time_, dt_, last_move_dt_, {box_remap_(0), box_remap_(1), box_remap_(2)}};
+    return {step_,
+            time_,
+            dt_,
+            last_move_dt_,
+            {box_remap_(0), box_remap_(1), box_remap_(2)},
+            protocol_.stage_index(),
+            protocol_.progress(step_, 0)};
   }
   IntegrationContext<ExecSpace> integration() {
     guard_.step = step_;
@@ -491,6 +493,8 @@ auto Simulation<ExecSpace>::thermo() -> Thermo {
   if (stress_on_) t.extras = stress_extras(stress());
   for (int c = 0; c < 3; ++c)
     if (stress_on_ && s_.box.periodic[c]) t.extras.push_back({std::string("box_") + "xyz"[c], "A", s_.box.length[c]});
+  for (const auto& st : stages_)
+    for (const auto& x : st->thermo_extras(s_, true)) t.extras.push_back(x);
   return t;
 }
 

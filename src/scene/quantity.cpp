@@ -30,6 +30,7 @@ const UnitTable& table(Dimension d) {
   static const UnitTable pressure{{"GPa", GPa}, {"MPa", 1e-3 * GPa}, {"eV/A^3", 1.0}, {"eV/Å^3", 1.0}};
   // curvature: internal 1/A
   static const UnitTable curvature{{"1/A", 1.0}, {"1/Å", 1.0}, {"1/nm", 0.1}, {"1/um", 1e-4}, {"1/µm", 1e-4}};
+  static const UnitTable temperature{{"K", 1.0}};  // internal: kelvin
   switch (d) {
     case Dimension::Length: return length;
     case Dimension::Time: return time;
@@ -41,6 +42,7 @@ const UnitTable& table(Dimension d) {
     case Dimension::Rate: return rate;
     case Dimension::Pressure: return pressure;
     case Dimension::Curvature: return curvature;
+    case Dimension::Temperature: return temperature;
   }
   return length;
 }
@@ -66,6 +68,7 @@ const char* dimension_name(Dimension d) {
     case Dimension::Rate: return "rate";
     case Dimension::Pressure: return "stress";
     case Dimension::Curvature: return "curvature";
+    case Dimension::Temperature: return "temperature";
   }
   return "quantity";
 }

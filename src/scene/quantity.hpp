@@ -7,7 +7,19 @@
 
 namespace cntdem {
 
-enum class Dimension { Length, Time, Energy, Force, Velocity, AngularVelocity, Moment, Rate, Pressure, Curvature };
+enum class Dimension {
+  Length,
+  Time,
+  Energy,
+  Force,
+  Velocity,
+  AngularVelocity,
+  Moment,
+  Rate,
+  Pressure,
+  Curvature,
+  Temperature
+};
 
 // Units accepted for a dimension, e.g. "A, nm, um" (for error messages).
 std::string allowed_units(Dimension d);

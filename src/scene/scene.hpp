@@ -72,6 +72,9 @@ struct StageSpec {
   long min_steps = 0;  // never stop early before this many steps
   double local_alpha = -1;   // damping for this stage; < 0 = the scene's [damping]
   double viscous_rate = -1;  // 1/ps; < 0 = the scene's [damping]
+  // [stage.thermostat]: the bath's temperature over the stage, K, linear from temperature to
+  // temperature_end; < 0 = the scene's [thermostat] temperature (temperature_end: = temperature)
+  double temperature = -1, temperature_end = -1;
   std::vector<ActionSpec> actions;
   // How the stage advances: dynamics (the scene's integrator, with damping)
   // or fire (FIRE energy minimisation with rotations; no damping).

@@ -434,6 +434,18 @@ void read_stages(Reader& root, Scene& sc) {
       Reader dr(*d, root.file(), r.path("damping"));
       read_damping(dr, sc, s.local_alpha, s.viscous_rate);
     }
+    if (const toml::table* th = r.table("thermostat")) {  // the stage's bath temperature, or a ramp
+      Reader tr(*th, root.file(), r.path("thermostat"));
+      if (!sc.has("thermostat")) tr.fail("temperature", "given but effect \"thermostat\" is not in scene.effects");
+      const KeySchema& k = *find_effect("thermostat")->key("temperature");
+      s.temperature = tr.value(k, -1);
+      KeySchema end = k;
+      end.name = "temperature_end";
+      s.temperature_end = tr.value(end, -1);
+      if (s.temperature_end >= 0 && s.temperature < 0)
+        tr.fail("temperature_end", "needs 'temperature' (the ramp's start) in the same table");
+      tr.finish();
+    }
     const auto acts = r.tables("action");
     for (std::size_t a = 0; a < acts.size(); ++a) {
       Reader ar(*acts[a], root.file(), r.path("action[" + std::to_string(a) + "]"));
@@ -992,9 +1004,16 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     if (owners > 1) Reader(*t, source, key).require_owners(key, sc);  // shared: each key names its own effect
     return t;
   };
+  // With a thermostat the bonds are total by default: the incremental memory drifts away from
+  // the geometry under thermal noise (docs/model.md, Thermostat), so an explicit choice of it is
+  // refused below.
+  bool incremental_given = false;
+  if (sc.has("thermostat")) sc.bonds.formulation = BondFormulation::Total;
   if (const toml::table* t = section("bonds")) {
     Reader r(*t, source, "bonds");
-    sc.bonds.formulation = r.choice(*find_effect("bonds")->key("formulation"), BondFormulation::Incremental);
+    incremental_given = r.has("formulation");
+    sc.bonds.formulation = r.choice(*find_effect("bonds")->key("formulation"), sc.bonds.formulation);
+    incremental_given = incremental_given && sc.bonds.formulation == BondFormulation::Incremental;
     r.finish();
   }
   if (const toml::table* t = section("vdw")) {
@@ -1071,6 +1090,30 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
                                ": deform_box strains a periodic edge ([box] periodic, or a film or bundle generator)");
         sc.output.stress = true;  // what a strained box is for
       }
+  }
+  if (sc.has("thermostat")) {  // a bath needs dynamics it can be exact for, and no friction without noise
+    if (sc.time.integrator != Integrator::Leapfrog)
+      throw SceneError(source, "time.integrator",
+                       std::string("the thermostat is written for \"leapfrog\" (its exact velocity step sits "
+                                   "between the leapfrog moves), not \"") +
+                           name_of(sc.time.integrator) + "\"");
+    for (std::size_t k = 0; k < sc.stages.size(); ++k)
+      if (sc.stages[k].method == StageMethod::Fire)
+        throw SceneError(source, "stage[" + std::to_string(k) + "].method",
+                         "a \"fire\" stage minimises the energy, where a temperature has no meaning: relax in a "
+                         "scene without the thermostat, or use a stage at temperature 0 K");
+    if (incremental_given)
+      throw SceneError(source, "bonds.formulation",
+                       "\"incremental\" bonds drift under a thermostat: their memory, integrated from the noisy "
+                       "relative motion, walks away from the geometry (a chain's bond-length variance reached twice "
+                       "its equipartition value in 80 000 steps at 300 K); use \"total\" (the default with the "
+                       "thermostat)");
+    const bool damped = sc.has("local_damping") || sc.has("viscous_damping");
+    if (damped && sc.effect_params.at("thermostat").choice("allow_damping") != "yes")
+      throw SceneError(source, "scene.effects",
+                       "the thermostat with local or viscous damping: their friction has no matching noise, so the "
+                       "temperature comes out below the bath's; set thermostat.allow_damping = \"yes\" to run it "
+                       "anyway");
   }
   for (std::size_t k = 0; k < sc.tubes.size(); ++k) {  // a tube closed through the box: along a periodic axis
     const TubeSpec& t = sc.tubes[k];
