@@ -23,10 +23,10 @@
 namespace cntdem {
 
 struct LangevinParams {
-  double dt = 0;            // ps, the step the kick uses
-  double kT = 0;            // eV
-  double c_trans = 1;       // exp(-dt/tau)
-  double c_rot = 1;         // 1: rotations not thermostatted
+  double dt = 0;       // ps, the step the kick uses
+  double kT = 0;       // eV
+  double c_trans = 1;  // exp(-dt/tau)
+  double c_rot = 1;    // 1: rotations not thermostatted
   std::uint64_t seed = 1;
   long step = 0;
 };

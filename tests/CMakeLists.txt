@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Host-only tests (no Kokkos runtime needed).
-foreach(name params io scene_errors ring_analysis generators model_presets effects)
+foreach(name params io scene_errors ring_analysis generators model_presets effects bundles)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")

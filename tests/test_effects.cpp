@@ -30,7 +30,8 @@ TEST(Effects, CatalogListsEachEffectOnceInPipelineOrder) {
       EXPECT_FALSE(fused_seen) << "the pipeline's effects come first";
       EXPECT_GT(e.order, last_order) << e.name;
       last_order = e.order;
-      EXPECT_FALSE(e.energies.empty()) << e.name << " contributes no energy term";
+      // every force effect has an energy, except the bath, whose work is not a potential
+      if (e.name != "thermostat") EXPECT_FALSE(e.energies.empty()) << e.name << " contributes no energy term";
     } else {
       fused_seen = true;
     }

@@ -174,10 +174,10 @@ TYPED_TEST(Thermostat, EveryBackendDrawsSerialsNoise) {
 
 TYPED_TEST(Thermostat, RestartIsBitwise) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(
-      bath_scene("\"bonds\", \"thermostat\"", 40, 900) + "[stage.thermostat]\ntemperature = \"100 K\"\n"
-                                                              "temperature_end = \"500 K\"\n",
-      "test");
+  const Scene sc = parse_paper_scene(bath_scene("\"bonds\", \"thermostat\"", 40, 900) +
+                                         "[stage.thermostat]\ntemperature = \"100 K\"\n"
+                                         "temperature_end = \"500 K\"\n",
+                                     "test");
   const auto run = cntdem::testing::run_straight_and_split<E>(sc, build_system(sc), 500, 900);
   EXPECT_EQ(run.resumed->download().x, run.straight->download().x);
   EXPECT_EQ(run.resumed->download().omega, run.straight->download().omega);
@@ -216,9 +216,10 @@ TEST(ThermostatScene, RefusesWhereABathMakesNoSense) {
   refused(vv, "time.integrator", "leapfrog");
   refused(bath_scene("\"bonds\", \"thermostat\", \"local_damping\"", 10, 10), "scene.effects", "allow_damping");
   EXPECT_NO_THROW(parse_paper_scene(
-      bath_scene("\"bonds\", \"thermostat\", \"local_damping\"", 10, 10, kBath + "allow_damping = \"yes\"\n"), "t.toml"));
-  refused(bath_scene("\"bonds\"", 10, 10, "") + "[stage.thermostat]\ntemperature = \"10 K\"\n",
-          "thermostat", "not in scene.effects");
+      bath_scene("\"bonds\", \"thermostat\", \"local_damping\"", 10, 10, kBath + "allow_damping = \"yes\"\n"),
+      "t.toml"));
+  refused(bath_scene("\"bonds\"", 10, 10, "") + "[stage.thermostat]\ntemperature = \"10 K\"\n", "thermostat",
+          "not in scene.effects");
   refused(base + "[stage.thermostat]\ntemperature_end = \"10 K\"\n", "temperature_end", "needs 'temperature'");
   refused(bath_scene("\"bonds\", \"thermostat\"", 10, 10, "temperature = \"-1 K\"\n"), "thermostat.temperature", " K");
   refused(base + "[bonds]\nformulation = \"incremental\"\n", "bonds.formulation", "drift");

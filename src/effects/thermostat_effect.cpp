@@ -13,19 +13,18 @@ EffectSchema thermostat_effect_schema() {
       "Langevin thermostat: friction m/tau and matching random forces (and torques) on every element, "
       "the exact Ornstein-Uhlenbeck step of the velocities each step";
   e.section = "thermostat";
-  e.keys = {
-      KeySchema::quantity("temperature", Dimension::Temperature, "K", 0, 1e5, "300 K",
-                          "the bath's temperature; a stage may set its own or a ramp in [stage.thermostat] "
-                          "(temperature, temperature_end)",
-                          300),
-      KeySchema::quantity("damping_time", Dimension::Time, "ps", 1e-3, 1e6, "1 ps",
-                          "tau: the velocities relax as exp(-t/tau), friction m/tau; diffusion kT tau/m", 1),
-      KeySchema::choice("rotational", {"yes", "no"}, "yes",
-                        "also thermostat the rotations (friction I/tau, random torques)"),
-      KeySchema::number("seed", 0, 1e15, "1", "seed of the noise (a whole number): the same on every backend", 1),
-      KeySchema::choice("allow_damping", {"no", "yes"}, "no",
-                        "yes: allow local or viscous damping alongside (their friction has no noise, so the "
-                        "temperature comes out below the bath's)")};
+  e.keys = {KeySchema::quantity("temperature", Dimension::Temperature, "K", 0, 1e5, "300 K",
+                                "the bath's temperature; a stage may set its own or a ramp in [stage.thermostat] "
+                                "(temperature, temperature_end)",
+                                300),
+            KeySchema::quantity("damping_time", Dimension::Time, "ps", 1e-3, 1e6, "1 ps",
+                                "tau: the velocities relax as exp(-t/tau), friction m/tau; diffusion kT tau/m", 1),
+            KeySchema::choice("rotational", {"yes", "no"}, "yes",
+                              "also thermostat the rotations (friction I/tau, random torques)"),
+            KeySchema::number("seed", 0, 1e15, "1", "seed of the noise (a whole number): the same on every backend", 1),
+            KeySchema::choice("allow_damping", {"no", "yes"}, "no",
+                              "yes: allow local or viscous damping alongside (their friction has no noise, so the "
+                              "temperature comes out below the bath's)")};
   e.point = EffectSchema::Point::Forces;
   e.order = 90;  // last: it reads only velocities, and its sum order stays fixed
   e.energies = {};

@@ -16,7 +16,7 @@ namespace cntdem {
 
 // The bath's temperature at a stage's progress: its own ramp, or the scene's value.
 struct BathSchedule {
-  double scene_temperature = 0;                    // K
+  double scene_temperature = 0;                   // K
   std::vector<std::pair<double, double>> stages;  // per stage: start, end (K; < 0: the scene's)
   double at(const int stage, const double progress) const {
     if (stage < 0 || stage >= static_cast<int>(stages.size())) return scene_temperature;
@@ -126,9 +126,9 @@ class ThermostatStage final : public ForceStage<ExecSpace> {
   KineticTemperatures last_;
   double sum_trans_ = 0, sum_rot_ = 0;
   long samples_ = 0;
-  int stage_ = -2;            // of the last compute
-  double time_ = 0;           // ps, of the last compute
-  double settled_from_ = 0;   // ps: samples from here on enter the means
+  int stage_ = -2;           // of the last compute
+  double time_ = 0;          // ps, of the last compute
+  double settled_from_ = 0;  // ps: samples from here on enter the means
 };
 
 }  // namespace cntdem
