@@ -94,6 +94,7 @@ add_library(cntdem_core STATIC
   src/analysis/bending_analysis.cpp
   src/analysis/tension_analysis.cpp
   src/analysis/bundle_analysis.cpp
+  src/analysis/bundle_series.cpp
   src/analysis/ring_analysis.cpp
   src/analysis/vdw_probe.cpp
   src/analysis/vibration_analysis.cpp

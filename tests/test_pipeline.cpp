@@ -86,7 +86,7 @@ TYPED_TEST(Pipeline, RunLoopObserversSeeTheScheduleAndTheStopCriterion) {
       checks.push_back(t.step);
       if (c.log) logs.push_back(t.step);
     }
-    void final_thermo(const Thermo&) override { ++finals; }
+    void final_thermo(const Simulation<TypeParam>&, const Thermo&) override { ++finals; }
   } count;
   const LoopSchedule sched = LoopSchedule::of(sc, false);
   EXPECT_EQ(sched.check_every, 10);

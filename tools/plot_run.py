@@ -10,6 +10,10 @@ Writes into OUTDIR
                       of the positions: each element a filled circle of the tube
                       radius r (yellow) over a faint circle of the element
                       radius R (blue, the vdW cutoff radius); axes in nm
+and, where run.json has them: force_strain.png (fracture), stress_strain.png
+(a strained box), moment_curvature.png (analysis "bending"), bundles.png (the
+bundle statistics over time) and network.png (the last frame coloured by
+bundle; analysis "bundles")
 
 and prints the paths written. Works on a file that is still being written.
 """
@@ -337,6 +341,57 @@ def plot_stress_strain(title, path, tension):
     return path
 
 
+def plot_bundle_series(title, path, bundles):
+    """The bundle statistics over time (scene.analysis = "bundles")."""
+    t = np.array(bundles.get("time_ps", []), dtype=float)
+    if len(t) < 2:
+        print("plot_run: too few bundle samples; bundles.png not written", file=sys.stderr)
+        return None
+    series = [("bundle_count", "bundles"), ("mean_tubes_per_bundle", "tubes per bundle"),
+              ("fraction_in_bundles", "fraction of tubes in bundles"), ("largest_bundle", "tubes in the largest")]
+    fig, axes = plt.subplots(len(series), 1, figsize=(7, 7.5), sharex=True, layout="constrained")
+    for ax, (key, name) in zip(axes, series):
+        ax.plot(t, np.array(bundles.get(key, []), dtype=float), ".-", ms=3)
+        ax.set_ylabel(name, fontsize="small")
+    axes[-1].set_xlabel("time [ps]")
+    fig.suptitle(f"{title}: bundles (contact {float(bundles['contact_distance_A']):.3g} A, "
+                 f"min fraction {float(bundles['min_fraction']):.2g})", fontsize="medium")
+    save_figure(fig, path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def plot_network(f, title, path, bundles):
+    """The last frame's elements, viewed down the axis of least spread,
+    coloured by the bundle of their tube (single tubes grey)."""
+    position = f.get(f"{PARTICLES}/position")
+    final = bundles.get("final")
+    if position is None or position["value"].shape[0] == 0 or final is None:
+        print("plot_run: no frame or no final bundles; network.png not written", file=sys.stderr)
+        return None
+    xyz = position["value"][position["value"].shape[0] - 1]
+    tube = f[f"{PARTICLES}/species"][()]
+    of_tube = np.array(final["bundle_of_tube"], dtype=int)
+    bundle = of_tube[tube]
+    ok = np.all(np.isfinite(xyz), axis=1)
+    basis = view_basis(xyz[ok])
+    xy = (xyz @ basis.T) / 10.0
+    fig, ax = plt.subplots(figsize=(8, 8), layout="constrained")
+    single = bundle < 0
+    ax.scatter(xy[single, 0], xy[single, 1], s=1.0, color="0.75", linewidths=0, label="single tubes")
+    cmap = plt.get_cmap("tab20")
+    ax.scatter(xy[~single, 0], xy[~single, 1], s=1.5, c=[cmap(b % 20) for b in bundle[~single]], linewidths=0)
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"along {direction(basis[0])} [nm]")
+    ax.set_ylabel(f"along {direction(basis[1])} [nm]")
+    ax.set_title(f"{title}: {final['bundles']} bundles, {100 * float(final['fraction_in_bundles']):.0f}% of "
+                 f"{bundles['tubes']} tubes in bundles (largest {final['largest']})", fontsize="medium")
+    ax.legend(fontsize="small", loc="upper right", markerscale=8)
+    save_figure(fig, path, dpi=150)
+    plt.close(fig)
+    return path
+
+
 def read_record(outdir):
     try:
         with open(outdir / "run.json") as fh:
@@ -381,6 +436,9 @@ def main():
         analysis = record.get("analysis") or {}
         if analysis.get("type") == "bending":
             written.append(plot_moment_curvature(title, args.outdir / "moment_curvature.png", analysis))
+        if analysis.get("type") == "bundles":
+            written.append(plot_bundle_series(title, args.outdir / "bundles.png", analysis))
+            written.append(plot_network(f, title, args.outdir / "network.png", analysis))
     written = [p for p in written if p is not None]
     for p in written:
         print(p)

@@ -78,7 +78,7 @@ class RunObserver {
   // An event an effect reported during the step (a bond that broke).
   virtual void note(const std::string&) {}
   // The final state's thermo (not at an interruption: its last check has it).
-  virtual void final_thermo(const Thermo&) {}
+  virtual void final_thermo(const Simulation<ExecSpace>&, const Thermo&) {}
 };
 
 template <class ExecSpace>
@@ -116,7 +116,7 @@ class RunLoop {
       physics([&] { sim_.check_health(); });
       outputs([&] {
         last_ = sim_.thermo();
-        for (auto* o : observers_) o->final_thermo(last_);
+        for (auto* o : observers_) o->final_thermo(sim_, last_);
         frame();
       });
     }

@@ -11,6 +11,7 @@
 
 #include "analysis/bending_analysis.hpp"
 #include "analysis/ring_analysis.hpp"
+#include "analysis/bundle_series.hpp"
 #include "analysis/tension_analysis.hpp"
 #include "analysis/vibration_report.hpp"
 #include "io/checkpoint_file.hpp"
@@ -327,7 +328,10 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       set_output_box(st, host);
       if (scene.output.h5md) out.writers.push_back(std::make_unique<H5mdRunWriter>(*out.folder, st));
       if (scene.output.dump) out.writers.push_back(std::make_unique<DumpRunWriter>(*out.folder, st));
-      out.writers.push_back(std::make_unique<ThermoRunWriter>(*out.folder, sim.thermo_layout()));
+      Thermo layout = sim.thermo_layout();
+      if (scene.analysis == Analysis::Bundles)  // the bundle statistics, sampled at each thermo row
+        for (const auto& name : BundleSeries::column_names()) layout.extras.push_back({name, "1", 0.0});
+      out.writers.push_back(std::make_unique<ThermoRunWriter>(*out.folder, layout));
       write_record();
     } catch (const std::exception& e) {
       // the record says why the run never started, in the room kept for it
@@ -382,6 +386,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     std::optional<TipSeries>* tips = nullptr;
     std::optional<BendingSeries>* bends = nullptr;
     std::optional<TensionSeries>* tension = nullptr;
+    std::optional<BundleSeries>* bundles = nullptr;
     const Scene* scene = nullptr;
     const HostSystem* host = nullptr;
     bool quiet = false;
@@ -407,8 +412,7 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       for (auto& w : out.writers) w->frame(fr);
     }
     void check(const Simulation<ExecSpace>& sim, const Thermo& t, const LoopCheck& c) override {
-      if (c.log)
-        for (auto& w : out.writers) w->thermo(t);
+      if (c.log) thermo_row(sim, t);
       progress(t, c.stage->name, c.urgent);
       if (*tips && c.last_stage)
         (*tips)->add(sim.time(), sim.download().x);      // sampled at every check of the last stage
@@ -434,8 +438,18 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
       for (auto& w : out.writers) w->note(text);
       if (!quiet) std::printf("%s\n", text.c_str());
     }
-    void final_thermo(const Thermo& t) override {
-      for (auto& w : out.writers) w->thermo(t);
+    void final_thermo(const Simulation<ExecSpace>& sim, const Thermo& t) override { thermo_row(sim, t); }
+    // A thermo row, with the network's bundle statistics now when the scene asks for them.
+    void thermo_row(const Simulation<ExecSpace>& sim, const Thermo& t) {
+      if (!*bundles) {
+        for (auto& w : out.writers) w->thermo(t);
+        return;
+      }
+      const double* L = sim.state().box.length;
+      (*bundles)->add(sim.step_count(), sim.time(), sim.download().x, {L[0], L[1], L[2]});
+      Thermo row = t;
+      for (const auto& [name, value] : (*bundles)->columns()) row.extras.push_back({name, "1", value});
+      for (auto& w : out.writers) w->thermo(row);
     }
   };
   auto tip_series = vibration_series_for(scene, host);
@@ -447,6 +461,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   observer.bends = &bend_series;
   auto tension_series = tension_series_for(scene);
   observer.tension = &tension_series;
+  auto bundle_series = bundle_series_for(scene, host);
+  observer.bundles = &bundle_series;
   observer.scene = &scene;
   observer.host = &host;
   observer.quiet = opts.quiet;
@@ -626,6 +642,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
     rec["analysis"] = beam_analysis(scene, host, hs);
   } else if (tip_series) {
     rec["analysis"] = vibration_record(scene, host, *tip_series);
+  } else if (bundle_series) {
+    rec["analysis"] = bundle_series->record();
   } else if (bend_series) {
     // the moment after the last stage's last step (the samples end at its last check)
     const std::size_t ran = std::min(stages.size(), scene.stages.size());

@@ -174,6 +174,10 @@ struct Scene {
     bool stress = false;   // the virial stress tensor in thermo.log, H5MD observables, run.json (needs a box)
   } output;
   Analysis analysis = Analysis::None;
+  struct Bundles {                // [bundles], for analysis = "bundles" (src/analysis/bundle_analysis.hpp)
+    double contact_distance = 0;  // A; 0 = 1.1 L0 of the first tube type
+    double min_fraction = 0.2;
+  } bundles;
   BoxSpec box;
   GeneratorSpec generator;
   std::vector<std::string> overrides;  // --set key=value, in order, as given

@@ -1075,6 +1075,14 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
     sc.output.stress = r.boolean("stress", false);
     r.finish();
   }
+  if (const toml::table* t = root.table("bundles")) {  // the bundle analysis' contact rule
+    Reader r(*t, source, "bundles");
+    if (sc.analysis != Analysis::Bundles)
+      r.fail("contact_distance", "[bundles] is read by scene.analysis = \"bundles\" only");
+    sc.bundles.contact_distance = r.quantity("contact_distance", Dimension::Length, 0, 1, 1000, "A");
+    sc.bundles.min_fraction = r.number("min_fraction", 0.2, 1e-3, 1);
+    r.finish();
+  }
   root.finish();
   {  // deform_box strains a periodic edge (a generator's box: film x, y; bundle x, y, z)
     std::array<bool, 3> periodic = sc.box.periodic;
@@ -1136,7 +1144,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const std:
   check_coincident_tubes(sc, check_tube_parameters(sc));
   check_kinematic_conflicts(sc);
   // host analyses and the bend drive measure unwrapped, named tubes
-  if ((sc.box.any_periodic() || sc.generator.type != GeneratorType::None) && sc.analysis != Analysis::None)
+  if ((sc.box.any_periodic() || sc.generator.type != GeneratorType::None) && sc.analysis != Analysis::None &&
+      sc.analysis != Analysis::Bundles)
     throw SceneError(source, "scene.analysis",
                      "\"" + std::string(name_of(sc.analysis)) +
                          "\" needs named tubes in an open box; use \"none\" with a periodic box or a generator");

@@ -98,9 +98,10 @@ constexpr int dof_mask(DofSet d) {
 }
 
 // [scene] analysis
-enum class Analysis { None, Ring, TubePair, Beam, Vibration, Bending };
+enum class Analysis { None, Ring, TubePair, Beam, Vibration, Bending, Bundles };
 CNTDEM_NAMES(Analysis, {Analysis::None, "none"}, {Analysis::Ring, "ring"}, {Analysis::TubePair, "tube_pair"},
-             {Analysis::Beam, "beam"}, {Analysis::Vibration, "vibration"}, {Analysis::Bending, "bending"});
+             {Analysis::Beam, "beam"}, {Analysis::Vibration, "vibration"}, {Analysis::Bending, "bending"},
+             {Analysis::Bundles, "bundles"});
 
 // [generator] type
 enum class GeneratorType { None, Film, Bundle, Agglomerate };
