@@ -15,7 +15,7 @@ src=$(cat "$work/manifest/source_dir")
 rel=$(cat "$work/manifest/build_dir")
 bin=$src/$rel/cntdem
 export LD_LIBRARY_PATH="$work/lib/always:$work/lib/extra${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-cfg=$src/configs
+cfg=${CNTDEM_CONFIGS:-$src/configs}  # the scenes: the package's, or a folder given
 run() {  # name, timeout, args...
   local name=$1 limit=$2
   shift 2
@@ -27,7 +27,7 @@ run() {  # name, timeout, args...
 }
 n=${CNTDEM_NETWORK_ELEMENTS:-1000000}
 steps=${CNTDEM_NETWORK_STEPS:-4000}
-run network_cuda 300 "$cfg/network_300K.toml" --set generator.elements="$n" --set "stage[0].steps=$steps" \
+run network_cuda 300 "${CNTDEM_NETWORK_SCENE:-$cfg/network_300K.toml}" --set generator.elements="$n" --set "stage[0].steps=$steps" \
   --set output.thermo_every=1000 --set output.frame_every=0 --set output.h5md=false --set output.lammps_dump=false
 run film_tension_cuda 120 "$cfg/film_tension.toml"
 run thermal_chain_cuda 120 "$cfg/thermal_chain.toml"
