@@ -67,6 +67,8 @@ date -u +%Y-%m-%dT%H:%M:%SZ > "$stage/manifest/packaged"
 
 mkdir -p "$dest"
 rm -f "$dest/cntdem-cuda.tar.xz"
-tar -C "$stage" -cJf "$dest/cntdem-cuda.tar.xz" tree lib manifest
+# one xz stream with a dictionary larger than a test binary: the binaries share most of their
+# code, so the package shrinks from ~60 to ~27 MB (the device machine takes at most 64 MiB)
+tar -C "$stage" -cf - tree lib manifest | xz -T1 --lzma2=preset=6,dict=384MiB > "$dest/cntdem-cuda.tar.xz"
 cp "$root/perf/device/run_on_device.sh" "$root/perf/device/perf_on_device.sh" "$root/perf/device/fences_on_device.sh" "$dest/"
 echo "packaged $(du -sh "$dest" | cut -f1) into $dest (source $src, build $rel, $(cat "$stage/manifest/git"))"
