@@ -144,7 +144,7 @@ TEST(SceneTypes, EveryChoiceHasOneSpellingThatReadsBack) {
   expect_names_round_trip<StageMethod>(2);
   expect_names_round_trip<Ramp>(3);
   expect_names_round_trip<DofSet>(3);
-  expect_names_round_trip<Analysis>(6);
+  expect_names_round_trip<Analysis>(7);
   expect_names_round_trip<GeneratorType>(3);  // None is "no [generator]", not a spelling
   expect_names_round_trip<ActionType>(7);
   expect_names_round_trip<Axis>(3);
