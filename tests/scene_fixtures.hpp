@@ -1,6 +1,8 @@
 #pragma once
 // Small scenes for tests, written as scene-file text so the tests also
 // exercise the parser, plus the run loop without file outputs.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <memory>
 #include <string>
@@ -8,6 +10,7 @@
 #include "system/host_system.hpp"
 #include "run/run_loop.hpp"
 #include "run/simulation.hpp"
+#include "paper_scene.hpp"
 #include "scene/scene.hpp"
 
 namespace cntdem::testing {
@@ -17,6 +20,20 @@ inline std::string straight_tube_toml(int elements, const std::string& effects, 
          "]\n"
          "[[tube]]\nname = \"t\"\npreset = \"paper-mwcnt\"\nelements = " +
          std::to_string(elements) + "\n" + extra;
+}
+
+// Expects the scene text to be refused -- by the reader, the builder or the simulation's
+// set-up, whichever sees the problem -- with a SceneError that names `key` and says `says`.
+inline void expect_scene_refused(const std::string& text, const std::string& key, const std::string& says) {
+  try {
+    const Scene sc = parse_paper_scene(text, "scene.toml");
+    const HostSystem h = build_system(sc);
+    Simulation<Kokkos::DefaultHostExecutionSpace> sim(sc, h);
+    ADD_FAILURE() << "accepted; expected a refusal naming " << key;
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+  }
 }
 
 // Runs every stage of the scene through the program's own run loop

@@ -33,15 +33,7 @@ std::string strained_pair(const std::string& effects, const std::string& deform,
 }  // namespace
 
 TEST(DeformBoxScene, NeedsAPeriodicAxisAndOneRate) {
-  auto refused = [](const std::string& text, const std::string& key, const std::string& says) {
-    try {
-      parse_paper_scene(text, "d.toml");
-      ADD_FAILURE() << "accepted";
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = cntdem::testing::expect_scene_refused;
   std::string t = strained_pair("\"vdw\"", "strain = 0.1\n", 10);
   refused(t.replace(t.find("axis = \"x\""), 10, "axis = \"z\""), "stage[0].action[0].axis", "not periodic along z");
   refused(strained_pair("\"vdw\"", "strain = 0.1\nstrain_rate = \"1e-3 1/ps\"\n", 10), "stage[0].action[0].strain",

@@ -117,15 +117,7 @@ TYPED_TEST(PeriodicTube, SideBySideEnergyDoesNotSeeTheSeams) {
 }
 
 TEST(PeriodicTubeScene, RefusesWhatCannotClose) {
-  auto refused = [](const std::string& text, const std::string& key, const std::string& says) {
-    try {
-      build_system(parse_paper_scene(text, "p.toml"));
-      ADD_FAILURE() << "accepted";
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = cntdem::testing::expect_scene_refused;
   const std::string stage = "[[stage]]\nsteps = 1\n";
   std::string t = closed_tubes(10, "\"bonds\"", {{0.0, 0}}, stage);
   // the edge is not 10 T

@@ -240,17 +240,7 @@ TYPED_TEST(Substrate, MovingWallRestartsBitwise) {
 }
 
 TEST(SubstrateScene, RefusesAPeriodicNormalAndTubesInsideTheCore) {
-  auto refused = [](const std::string& text, const std::string& key, const std::string& says) {
-    try {
-      const Scene sc = parse_paper_scene(text, "w.toml");
-      const HostSystem h = build_system(sc);
-      Simulation<Kokkos::DefaultHostExecutionSpace> sim(sc, h);
-      ADD_FAILURE() << "accepted";
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = cntdem::testing::expect_scene_refused;
   refused(elements_over_wall({11.0}), "substrate.height", "inside the wall's repulsive core");
   refused(elements_over_wall({-20.0}), "substrate.height", "inside the wall's repulsive core");  // below it
   refused(elements_over_wall({20.0}, "normal = \"+q\"\n"), "substrate.normal", "one of");

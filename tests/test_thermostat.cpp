@@ -200,15 +200,7 @@ TYPED_TEST(Thermostat, StageRampsTheBath) {
 }
 
 TEST(ThermostatScene, RefusesWhereABathMakesNoSense) {
-  auto refused = [](const std::string& text, const std::string& key, const std::string& says) {
-    try {
-      parse_paper_scene(text, "t.toml");
-      ADD_FAILURE() << "accepted";
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = cntdem::testing::expect_scene_refused;
   const std::string base = bath_scene("\"bonds\", \"thermostat\"", 10, 10);
   refused(base + "method = \"fire\"\n", "stage[0].method", "minimises");
   std::string vv = base;

@@ -71,14 +71,13 @@ HostSystem build_system(const Scene& scene) {
         if (std::fabs(spec.direction[a]) > 0.5) axis = a;
       const double edge = s.box.hi[axis] - s.box.lo[axis], span = spec.elements * p.spacing;
       if (!(std::fabs(edge - span) <= 1e-6 * span)) {
+        const int fits = std::max(2, static_cast<int>(std::lround(edge / p.spacing)));
         char msg[512];
         std::snprintf(msg, sizeof msg,
                       "a tube closed through the box must fill its edge: %d elements at the bond spacing %.10g A "
                       "make %.10g A, the box's %c edge is %.10g A (set the edge to %.10g A, or use %d elements: "
                       "%.10g A)",
-                      spec.elements, p.spacing, span, "xyz"[axis], edge, span,
-                      std::max(2, static_cast<int>(std::lround(edge / p.spacing))),
-                      std::max(2, static_cast<int>(std::lround(edge / p.spacing))) * p.spacing);
+                      spec.elements, p.spacing, span, "xyz"[axis], edge, span, fits, fits * p.spacing);
         throw SceneError(scene.source, "tube[" + std::to_string(k) + "].elements", msg);
       }
       spacing = edge / spec.elements;
