@@ -18,12 +18,16 @@
 // the chain exclusion is by the tube as built (SystemState::tube_loop). Forces are exactly -grad E
 // (gradients of the weight and of the tangent included) and sum to zero term by term.
 //
-// One kernel, no atomics, no stored pair data: element k adds, in the fixed order of its
-// neighbour row, every term it takes part in -- as the observer i, as the line element j, and as
-// a tangent end of j = chain_next(k), chain_prev(k) -- each recomputed from the same inputs by the same function, so
-// Serial, OpenMP and CUDA give the same bits per element and Newton's third law holds to
-// round-off. That needs every participant of an active term in each other's rows: the neighbour
-// list is built with the reach list_cutoff() (> the law's cutoff), checked at run time.
+// No atomics, no stored pair data, each term evaluated twice (not four times): element k walks
+// its neighbour row once and, per neighbour i, evaluates the term (k; i), where it is the
+// observer (its own force), and the term (i; k), where its line is observed (the force on k
+// through d, and dE/dtau_k, kept per element). A second pass hands each dE/dtau_j to the two
+// elements that define tau_j. Every sum runs in a fixed order (row order, then the chain), so
+// Serial, OpenMP and CUDA give the same bits per element; the observer's and the line's threads
+// compute the same term from the same bits (d = x_obs - x_line, exact under negation), so
+// Newton's third law holds to round-off. A term needs only its observer and its line element in
+// each other's rows: the list's reach list_cutoff() covers |d| < sqrt(rc^2 + 4 |tau|^2) for
+// tangents up to 75% longer than the spacing, checked at run time.
 #include "neighbor_list.hpp"
 #include "virial.hpp"
 
@@ -48,25 +52,60 @@ KOKKOS_INLINE_FUNCTION void bspline3_weight(const double t, double& w, double& d
   }
 }
 
-// One term (i; j): d = x_i - x_j (minimum image), tau = tau_j. Returns false if it does not act;
-// else E (eV) and the gradients gd = dE/dd, gt = dE/dtau.
+// One term (i; j): d = x_i - x_j (minimum image), tau = tau_j. Its geometry: the axial
+// coordinate t, the perpendicular n from j's line to x_i and h^2 = |n|^2; it acts when
+// |t| < 2 and h^2 < rc^2 (multi_term_acts). Branch-free, so a pair loop can test both of a
+// neighbour's terms with one branch.
+struct MultiTermGeometry {
+  double t, h2;
+  Vec3<double> n;
+};
+
+KOKKOS_INLINE_FUNCTION MultiTermGeometry multi_term_geometry(const Vec3<double>& d, const Vec3<double>& tau,
+                                                             const double inv_q) {
+  MultiTermGeometry g;
+  g.t = dot(d, tau) * inv_q;
+  g.n = d - tau * g.t;
+  g.h2 = dot(g.n, g.n);
+  return g;
+}
+
+KOKKOS_INLINE_FUNCTION bool multi_term_acts(const MultiTermGeometry& g, const double cutoff2) {
+  return (g.t > -2.0) & (g.t < 2.0) & (g.h2 < cutoff2);
+}
+
+// The energy E (eV) of an acting term and its gradients gd = dE/dd, gt = dE/dtau.
+template <class Law>
+KOKKOS_INLINE_FUNCTION void multi_term_energy(const Law& law, const MultiTermGeometry& g, const Vec3<double>& d,
+                                              const Vec3<double>& tau, const double inv_q, double& E, Vec3<double>& gd,
+                                              Vec3<double>& gt) {
+  double w, dw, V, gl;
+  bspline3_weight(g.t, w, dw);
+  law.pair(g.h2, V, gl);  // gl = -(dV/dh) / h
+  E = 0.5 * w * V;
+  const double a = 0.5 * dw * V * inv_q, b = 0.5 * w * gl;
+  gd = tau * a - g.n * b;                              // dt/dd = tau/q,  d(h^2)/dd = 2 n
+  gt = (d - tau * (2.0 * g.t)) * a + g.n * (b * g.t);  // dt/dtau = (d - 2 t tau)/q,  d(h^2)/dtau = -2 t n
+}
+
+// The term in one call: false if it does not act.
 template <class Law>
 KOKKOS_INLINE_FUNCTION bool vdw_multi_term(const Law& law, const Vec3<double>& d, const Vec3<double>& tau,
                                            const double inv_q, double& E, Vec3<double>& gd, Vec3<double>& gt) {
-  const double t = dot(d, tau) * inv_q;
-  if (!(t > -2.0 && t < 2.0)) return false;
-  const Vec3<double> n = d - tau * t;  // perpendicular from j's line to x_i
-  const double h2 = dot(n, n);
-  if (h2 >= law.cutoff2) return false;
-  double w, dw, V, g;
-  bspline3_weight(t, w, dw);
-  law.pair(h2, V, g);  // g = -(dV/dh) / h
-  E = 0.5 * w * V;
-  const double a = 0.5 * dw * V * inv_q, b = 0.5 * w * g;
-  gd = tau * a - n * b;                          // dt/dd = tau/q,  d(h^2)/dd = 2 n
-  gt = (d - tau * (2.0 * t)) * a + n * (b * t);  // dt/dtau = (d - 2 t tau)/q,  d(h^2)/dtau = -2 t n
+  const MultiTermGeometry g = multi_term_geometry(d, tau, inv_q);
+  if (!multi_term_acts(g, law.cutoff2)) return false;
+  multi_term_energy(law, g, d, tau, inv_q, E, gd, gt);
   return true;
 }
+
+// What a term reads of its line element, packed into one 64-byte record so that a neighbour
+// costs one cache line (five separate arrays cost five misses per neighbour: measured 3x slower).
+struct alignas(64) MultiLineRecord {
+  double x[3];    // position
+  double tau[3];  // chain tangent
+  double inv_q;   // 1 / |tau|^2 (0 for a lone element)
+  int tube, index;
+};
 
 template <class ExecSpace, class Law>
 class VdwMulti {
@@ -75,29 +114,32 @@ class VdwMulti {
   using mem = typename S::mem_space;
   using policy = Kokkos::RangePolicy<ExecSpace>;
 
-  // The neighbour-list radius the rule needs: an active term has h < rc and |t| < 2, so its
-  // tangent ends sit within sqrt(rc^2 + (3 |tau|)^2); 3.5 spacings leave room for 17% stretch.
-  static double list_cutoff(double rc, double spacing) { return std::sqrt(rc * rc + 12.25 * spacing * spacing); }
+  // The neighbour-list radius the rule needs: an active term has h < rc and |t| < 2, so
+  // |d|^2 = h^2 + t^2 |tau|^2 < rc^2 + 4 |tau|^2; tangents up to kMaxStretch spacings long.
+  static constexpr double kMaxStretch = 1.75;
+  static double list_cutoff(double rc, double spacing) {
+    return std::sqrt(rc * rc + 4.0 * kMaxStretch * kMaxStretch * spacing * spacing);
+  }
 
   // exclusion_index: the neighbour list's (same-tube pairs closer than that along the tube as built
   // are not listed); a term needs one more, so its tangent ends are never excluded from the list.
   VdwMulti(const S& s, const Law& law, int exclusion_index, double list_cutoff)
       : law_(law),
         excl_(exclusion_index + 1),
-        reach2_(list_cutoff * list_cutoff),
-        tau_("cntdem::vdw::multi_tangent", s.n),
-        inv_q_("cntdem::vdw::multi_inv_q", s.n),
+        max_q_((list_cutoff * list_cutoff - law.cutoff2) / 4.0),
+        line_("cntdem::vdw::multi_line", s.n),
         link_("cntdem::vdw::multi_link", s.n),
         count_("cntdem::vdw::multi_count", s.n),
         energy_("cntdem::vdw::energy", s.n),
+        tangent_grad_("cntdem::vdw::multi_tangent_grad", s.n),
         overflow_("cntdem::vdw::overflow") {}
 
   // Chain tangents (and which neighbours define them) at the current positions.
   void tangents(const S& s) {
     auto x = s.x;
     auto chain_prev = s.chain_prev, chain_next = s.chain_next;
-    auto tau = tau_;
-    auto inv_q = inv_q_;
+    auto tube = s.tube, index = s.index;
+    auto line = line_;
     auto link = link_;
     const PeriodicBox box = s.box;
     const int n = s.n;
@@ -111,93 +153,123 @@ class VdwMulti {
             const double ea = prev ? box.image(c, x(j, c) - x(a, c)) : 0.0;
             t[c] = (prev && next ? 0.5 : 1.0) * (eb + ea);
           }
-          for (int c = 0; c < 3; ++c) tau(j, c) = t[c];
+          MultiLineRecord& rec = line(j);
+          for (int c = 0; c < 3; ++c) {
+            rec.x[c] = x(j, c);
+            rec.tau[c] = t[c];
+          }
           const double q = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
-          inv_q(j) = q > 0 ? 1.0 / q : 0.0;  // a lone element has no line: tau = 0 never acts
+          rec.inv_q = q > 0 ? 1.0 / q : 0.0;
+          rec.tube = tube(j);
+          rec.index = index(j);
           link(j) = (prev ? 1 : 0) | (next ? 2 : 0);
         });
   }
 
   void compute(const S& s, const NeighborList<ExecSpace>& nl) {
     tangents(s);
-    auto x = s.x;
+    pairs(s, nl);
+    tangent_ends(s);
+  }
+
+  // Pass 1 (public only because nvcc accepts no device lambda in a private member function):
+  // per element k, its observer terms and its line's terms; dE/dtau_k kept for pass 2.
+  void pairs(const S& s, const NeighborList<ExecSpace>& nl) {
     auto f = s.force;
-    auto tube = s.tube, index = s.index, tube_loop = s.tube_loop;
-    auto chain_prev = s.chain_prev, chain_next = s.chain_next;
+    auto tube_loop = s.tube_loop;
     auto offsets = nl.offsets();
     auto nb = nl.neighbors();
-    auto tau = tau_;
-    auto inv_q = inv_q_;
-    auto link = link_;
+    auto line = line_;
     auto count = count_;
     auto energy = energy_;
+    auto grad = tangent_grad_;
     auto overflow = overflow_;
     const Law law = law_;
-    const PeriodicBox box = s.box;
+    const BoxImage box(s.box);
+    const ImageFreeRegion image_free = nl.image_free_region(s);
     const int excl = excl_;
-    const double reach2 = reach2_;
+    const double max_q = max_q_;
     Kokkos::parallel_for(
         "cntdem::vdw::multi_pairs", policy(0, s.n), KOKKOS_LAMBDA(const int k) {
-          auto disp = [&](const int from, const int to) {  // minimum image of x_to - x_from
-            Vec3<double> d{x(to, 0) - x(from, 0), x(to, 1) - x(from, 1), x(to, 2) - x(from, 2)};
-            return box.minimum_image(d);
-          };
-          auto line = [&](const int j) { return Vec3<double>{tau(j, 0), tau(j, 1), tau(j, 2)}; };
-          auto allowed = [&](const int i, const int j) {  // chain exclusion, one wider than the list's
-            return tube(i) != tube(j) || chain_distance(index(i), index(j), tube_loop(i)) >= excl;
-          };
-          const int lk = link(k);
-          const int k_prev = chain_prev(k), k_next = chain_next(k);  // -1 where lk says none
-          const double ck = (lk == 3) ? 0.5 : 1.0;
-          Vec3<double> fk;
+          const MultiLineRecord lk = line(k);
+          const double xk = lk.x[0], yk = lk.x[1], zk = lk.x[2];
+          const Vec3<double> tk{lk.tau[0], lk.tau[1], lk.tau[2]};
+          const double qk = dot(tk, tk);  // |tau_k|^2
+          const int loop_k = tube_loop(k);
+          const bool wraps = !image_free.contains(xk, yk, zk);
+          const NeighborOffset row = offsets(k), end = offsets(k + 1);
+          // a tangent longer than the list's reach allows could hide a term beyond the row
+          if (qk > max_q && end > row) overflow() = 1;
+          Vec3<double> fk, gk;
           double e = 0;
           int nc = 0;
-          for (NeighborOffset r = offsets(k); r < offsets(k + 1); ++r) {
-            const int i = nb(r);
+          for (NeighborOffset r = row; r < end; ++r) {
+            const MultiLineRecord& li = line(nb(r));
+            double dx = xk - li.x[0], dy = yk - li.x[1], dz = zk - li.x[2];  // d = x_k - x_i
+            if (wraps) box.minimum_image(dx, dy, dz);
+            const Vec3<double> ti{li.tau[0], li.tau[1], li.tau[2]};
+            // neither term acts unless |d|^2 < rc^2 + 4 |tau|^2 for its line
+            const double r2 = dx * dx + dy * dy + dz * dz, qi = dot(ti, ti);
+            if (r2 >= law.cutoff2 + 4.0 * (qi > qk ? qi : qk)) continue;
+            const Vec3<double> d{dx, dy, dz}, dm{-dx, -dy, -dz};
+            // (k; i): k observes i's line; (i; k): i observes k's line. One branch for both.
+            const MultiTermGeometry g1 = multi_term_geometry(d, ti, li.inv_q);
+            const MultiTermGeometry g2 = multi_term_geometry(dm, tk, lk.inv_q);
+            // chain exclusion, one wider than the list's (symmetric in k and i)
+            const bool allowed = (li.tube != lk.tube) | (chain_distance(li.index, lk.index, loop_k) >= excl);
+            const bool act1 = allowed & multi_term_acts(g1, law.cutoff2);
+            const bool act2 = allowed & multi_term_acts(g2, law.cutoff2);
+            if (!(act1 | act2)) continue;
             double E;
             Vec3<double> gd, gt;
-            // k observes the line of its neighbour i: term (k; i)
-            if (allowed(k, i) && vdw_multi_term(law, disp(i, k), line(i), inv_q(i), E, gd, gt)) {
+            if (act1) {
+              multi_term_energy(law, g1, d, ti, li.inv_q, E, gd, gt);
               e += E;
               fk -= gd;
               ++nc;
-              // every participant of the term must list k (see list_cutoff)
-              const int li = link(i);
-              const Vec3<double> d0 = disp(k, i);
-              bool far = dot(d0, d0) >= reach2;
-              if (li & 1) {
-                const Vec3<double> da = disp(k, chain_prev(i));
-                far = far || dot(da, da) >= reach2;
-              }
-              if (li & 2) {
-                const Vec3<double> db = disp(k, chain_next(i));
-                far = far || dot(db, db) >= reach2;
-              }
-              if (far) overflow() = 1;
             }
-            // i observes the line of k: term (i; k); k is also a tangent end of itself at a chain end
-            if (allowed(i, k) && vdw_multi_term(law, disp(k, i), line(k), inv_q(k), E, gd, gt)) {
+            if (act2) {
+              multi_term_energy(law, g2, dm, tk, lk.inv_q, E, gd, gt);
               fk += gd;
-              if (!(lk & 1)) fk += gt * ck;  // tau_k = c (x_b - x_a) with a = k
-              if (!(lk & 2)) fk -= gt * ck;  // b = k
-            }
-            // k is the lower tangent end a of j = chain_next(k), and the upper end b of j = chain_prev(k)
-            if (lk & 2) {
-              const int j = k_next;
-              if (allowed(i, j) && vdw_multi_term(law, disp(j, i), line(j), inv_q(j), E, gd, gt))
-                fk += gt * (link(j) == 3 ? 0.5 : 1.0);
-            }
-            if (lk & 1) {
-              const int j = k_prev;
-              if (allowed(i, j) && vdw_multi_term(law, disp(j, i), line(j), inv_q(j), E, gd, gt))
-                fk -= gt * (link(j) == 3 ? 0.5 : 1.0);
+              gk += gt;
             }
           }
           f(k, 0) += fk.x;
           f(k, 1) += fk.y;
           f(k, 2) += fk.z;
+          for (int c = 0; c < 3; ++c) grad(k, c) = c == 0 ? gk.x : c == 1 ? gk.y : gk.z;
           energy(k) = e;
           count(k) = nc;
+        });
+  }
+
+  // Pass 2: tau_j = c (x_b - x_a) (c = 1/2 inside a chain, a = j or b = j at its ends), so
+  // dE/dtau_j pushes a by +c and b by -c; k is a of chain_next(k) and b of chain_prev(k).
+  void tangent_ends(const S& s) {
+    auto f = s.force;
+    auto chain_prev = s.chain_prev, chain_next = s.chain_next;
+    auto link = link_;
+    auto grad = tangent_grad_;
+    Kokkos::parallel_for(
+        "cntdem::vdw::multi_tangent_ends", policy(0, s.n), KOKKOS_LAMBDA(const int k) {
+          const int lk = link(k);
+          const double ck = lk == 3 ? 0.5 : 1.0;
+          double fk[3] = {0, 0, 0};
+          for (int c = 0; c < 3; ++c) {
+            if (!(lk & 1)) fk[c] += ck * grad(k, c);  // a = k
+            if (!(lk & 2)) fk[c] -= ck * grad(k, c);  // b = k
+          }
+          if (lk & 2) {
+            const int j = chain_next(k);
+            const double cj = link(j) == 3 ? 0.5 : 1.0;
+            for (int c = 0; c < 3; ++c) fk[c] += cj * grad(j, c);
+          }
+          if (lk & 1) {
+            const int j = chain_prev(k);
+            const double cj = link(j) == 3 ? 0.5 : 1.0;
+            for (int c = 0; c < 3; ++c) fk[c] -= cj * grad(j, c);
+          }
+          for (int c = 0; c < 3; ++c) f(k, c) += fk[c];
         });
   }
 
@@ -210,8 +282,7 @@ class VdwMulti {
     auto tube = s.tube, index = s.index, tube_loop = s.tube_loop;
     auto offsets = nl.offsets();
     auto nb = nl.neighbors();
-    auto tau = tau_;
-    auto inv_q = inv_q_;
+    auto line = line_;
     const Law law = law_;
     const PeriodicBox box = s.box;
     const int excl = excl_;
@@ -222,10 +293,11 @@ class VdwMulti {
             if (tube(i) == tube(k) && chain_distance(index(i), index(k), tube_loop(i)) < excl) continue;
             const Vec3<double> d =
                 box.minimum_image(Vec3<double>{x(k, 0) - x(i, 0), x(k, 1) - x(i, 1), x(k, 2) - x(i, 2)});
-            const Vec3<double> t{tau(i, 0), tau(i, 1), tau(i, 2)};
+            const MultiLineRecord& li = line(i);
+            const Vec3<double> t{li.tau[0], li.tau[1], li.tau[2]};
             double E;
             Vec3<double> gd, gt;
-            if (!vdw_multi_term(law, d, t, inv_q(i), E, gd, gt)) continue;
+            if (!vdw_multi_term(law, d, t, li.inv_q, E, gd, gt)) continue;
             add_virial_row(w, k, gd * -1.0, d);
             add_virial_row(w, k, gt * -1.0, t);
           }
@@ -238,9 +310,8 @@ class VdwMulti {
     Kokkos::deep_copy(o, overflow_);
     if (o)
       throw std::runtime_error(
-          "vdW multi rule: a neighbour tube's chain tangent reaches beyond the neighbour-list radius "
-          "(a bond stretched by more than ~17% inside a vdW contact); the rule's bookkeeping would lose "
-          "forces there");
+          "vdW multi rule: a chain tangent is more than 75% longer than the element spacing (stretched "
+          "bonds) next to vdW neighbours; the neighbour list's reach would then miss terms of its line");
   }
 
   double energy() const {
@@ -257,11 +328,11 @@ class VdwMulti {
  private:
   Law law_;
   int excl_;
-  double reach2_;
-  Kokkos::View<double* [3], mem> tau_;
-  Kokkos::View<double*, mem> inv_q_;
+  double max_q_;                              // the longest tangent, squared, that the list's reach covers
+  Kokkos::View<MultiLineRecord*, mem> line_;  // per element, refreshed by tangents()
   Kokkos::View<int*, mem> link_, count_;
   Kokkos::View<double*, mem> energy_;
+  Kokkos::View<double* [3], mem> tangent_grad_;  // per element: dE/dtau summed over its line's terms
   Kokkos::View<int, mem> overflow_;
 };
 

@@ -17,7 +17,8 @@ template <class MemSpace, class T>
 struct VdwEq2TabulatedT {
   T four_eps = 0;  // 4 eps', eV
   T A = 0, B = 0;
-  T r = 0;  // tube radius, A
+  T r = 0;      // tube radius, A
+  T inv_r = 0;  // 1 / r (the pair loops multiply: a division costs ~10x a product)
   double cutoff = 0, cutoff2 = 0;
   T D_switch = 0;  // = the table's lower end
   T inv_h = 0;     // 1 / grid spacing in D
@@ -41,9 +42,10 @@ struct VdwEq2TabulatedT {
     const T dr = (coef(k, 1) + s * (T(2.0) * coef(k, 2) + T(3.0) * s * coef(k, 3))) * inv_h;
     const T ra = coef(k, 4) + s * (coef(k, 5) + s * (coef(k, 6) + s * coef(k, 7)));
     const T da = (coef(k, 5) + s * (T(2.0) * coef(k, 6) + T(3.0) * s * coef(k, 7))) * inv_h;
-    const T d35 = T(1.0) / (D * D * D * math::sqrt(D));  // D^-3.5
-    const T d95 = d35 / (D * D * D * D * D * D);         // D^-9.5
-    const T inv_D = T(1.0) / D;
+    const T inv_D = T(1.0) / D;  // the only division
+    const T inv_D3 = inv_D * inv_D * inv_D;
+    const T d35 = inv_D3 * math::sqrt(inv_D);  // D^-3.5
+    const T d95 = d35 * inv_D3 * inv_D3;       // D^-9.5
     V = four_eps * (A * d95 * rr - B * d35 * ra);
     dV = four_eps * (A * d95 * (dr - T(9.5) * rr * inv_D) - B * d35 * (da - T(3.5) * ra * inv_D));
   }
@@ -51,8 +53,8 @@ struct VdwEq2TabulatedT {
   // Centre distance L: energy and dV/dL.
   KOKKOS_INLINE_FUNCTION void energy_at(T L, T& V, T& dVdL) const {
     T dV;
-    energy(L / r - T(2.0), V, dV);
-    dVdL = dV / r;
+    energy(L * inv_r - T(2.0), V, dV);
+    dVdL = dV * inv_r;
   }
 
   // Pair at squared distance r2 (< cutoff2): energy and g with force on i = g (x_i - x_j).

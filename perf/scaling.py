@@ -2,9 +2,10 @@
 """Scaling benchmark: time per step against N for each generator scene (film,
 bundle, agglomerate), from 10^3 up to --max-n (10^6 on CPU, 10^7 on a GPU),
 on one backend. Writes <out>/scaling_<backend>.{json,md,png}; the PNG is
-log-log with the ideal-linear line through the largest run.
+log-log with the ideal-linear line through the largest run. Every size runs
+under each model preset of --presets (default: paper and recommended).
 
-Usage: perf/scaling.sh [--backend openmp|cuda|serial] [--max-n N] [--quick]"""
+Usage: perf/scaling.sh [--backend openmp|cuda|serial] [--max-n N] [--presets paper,recommended] [--quick]"""
 import argparse
 import json
 import math
@@ -26,6 +27,7 @@ def main():
     ap.add_argument("--work", type=float, default=0, help="element-steps per run (default 3e7 CPU, 1e9 GPU)")
     ap.add_argument("--generators", default=",".join(GENERATORS))
     ap.add_argument("--copy-bandwidth", type=float, default=0)
+    ap.add_argument("--presets", default="paper,recommended", help="model presets, comma list (default: both)")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=os.path.join(bl.ROOT, "perf", "results"))
     a = ap.parse_args()
@@ -38,24 +40,29 @@ def main():
     if a.quick:
         max_n, work = 1e4, 2e5
     sizes = [int(10 ** e) for e in range(3, int(round(math.log10(max_n))) + 1)]
+    if a.quick:  # a bundle of 10^3 is too narrow for the multi rule's reach (the box must exceed twice it)
+        sizes = [2000, 10000]
     copy_bw = a.copy_bandwidth
     if gpu and not copy_bw:
         from bench_backends import measure_copy_bandwidth
         copy_bw = measure_copy_bandwidth(binp)
     rows = []
-    for g in a.generators.split(","):
+    presets = [p for p in a.presets.split(",") if p]
+    for g, preset in [(g, p) for g in a.generators.split(",") for p in presets]:
         for n in sizes:
             steps = int(max(20, min(20000, work / n)))
-            tag = f"{g}-{n}-{backend}"
+            tag = f"{g}-{preset}-{n}-{backend}"
             print(f"[scaling] {tag}: {steps} steps", file=sys.stderr, flush=True)
             try:
                 rec = bl.run(binp, os.path.join(bl.ROOT, "configs", f"{g}.toml"), os.path.join(bl.ROOT, "out", "scaling", tag),
-                             backend, a.threads or None, [f"generator.elements={n}", f"stage[0].steps={steps}"] + bl.QUIET_OUTPUT)
+                             backend, a.threads or None,
+                             [f"generator.elements={n}", f"stage[0].steps={steps}", f"model.preset={preset}"] + bl.QUIET_OUTPUT)
             except Exception as e:
-                rows.append({"generator": g, "target_n": n, "error": str(e)[-400:]})
+                rows.append({"generator": g, "preset": preset, "target_n": n, "error": str(e)[-400:]})
                 print(f"[scaling] {tag} failed: {str(e)[-300:]}", file=sys.stderr)
                 continue
-            row = {"generator": g, "target_n": n, "elements": rec["elements"], "steps": rec["steps"],
+            row = {"generator": g, "preset": preset, "target_n": n, "elements": rec["elements"], "steps": rec["steps"],
+                   "dt_ps": rec["dt_ps"],
                    "time_per_step_s": rec["kernel_time_s"] / max(rec["steps"], 1),
                    "element_steps_per_s": rec["element_steps_per_s"], "wall_time_s": rec["wall_time_s"],
                    "neighbors_per_element": rec.get("neighbor_list", {}).get("pairs", 0) / max(rec["elements"], 1),
@@ -82,18 +89,21 @@ def write_tables(a, backend, gpu, copy_bw, rows):
     with open(stem + ".md", "w") as f:
         f.write(f"# Scaling, {backend} backend\n\nMachine: {meta['cpu']}" + (f"; GPU {meta['gpu']}" if meta["gpu"] else "") +
                 f"\nCommand: `perf/scaling.sh {' '.join(sys.argv[1:])}`\n\n")
-        f.write("| generator | N | steps | neighbours/element | time/step (s) | element-steps/s | top kernels |" + (" fraction of copy bw |" if gpu else "") + "\n")
-        f.write("|---|---|---|---|---|---|---|" + ("---|" if gpu else "") + "\n")
+        f.write("| generator | preset | N | steps | neighbours/element | time/step (s) | element-steps/s | vs paper, per step | top kernels |" + (" fraction of copy bw |" if gpu else "") + "\n")
+        f.write("|---|---|---|---|---|---|---|---|---|" + ("---|" if gpu else "") + "\n")
+        paper = {(r["generator"], r["target_n"]): r for r in rows if r.get("preset", "paper") == "paper" and "error" not in r}
         for r in rows:
             if "error" in r:
-                f.write(f"| {r['generator']} | {r['target_n']} | failed: {r['error'][:100]} |||||\n")
+                f.write(f"| {r['generator']} | {r.get('preset', '')} | {r['target_n']} | failed: {r['error'][:100]} |||||||\n")
                 continue
+            b = paper.get((r["generator"], r["target_n"]))
+            vs = f"{r['time_per_step_s'] / b['time_per_step_s']:.2f}x" if b and r.get("preset", "paper") != "paper" else ""
             sh = ", ".join(f"{k} {v:.0%}" for k, v in sorted(r["kernel_share"].items(), key=lambda kv: -kv[1])[:3])
             extra = ""
             if gpu and "bandwidth" in r:
                 extra = f" {r['bandwidth']['total'].get('fraction_of_copy', float('nan')):.0%} |"
-            f.write(f"| {r['generator']} | {r['elements']} | {r['steps']} | {r['neighbors_per_element']:.1f} | "
-                    f"{r['time_per_step_s']:.3e} | {r['element_steps_per_s']:.3e} | {sh} |{extra}\n")
+            f.write(f"| {r['generator']} | {r.get('preset', 'paper')} | {r['elements']} | {r['steps']} | {r['neighbors_per_element']:.1f} | "
+                    f"{r['time_per_step_s']:.3e} | {r['element_steps_per_s']:.3e} | {vs} | {sh} |{extra}\n")
     return stem, meta
 
 
@@ -105,13 +115,15 @@ def plot(path, rows, backend, meta):
         print(f"[bench] no successful run: {path} not drawn", file=sys.stderr)
         return
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for g, color in zip(GENERATORS, ("C0", "C1", "C2")):
-        rs = [r for r in rows if r.get("generator") == g and "error" not in r]
+    presets = list(dict.fromkeys(r.get("preset", "paper") for r in rows))
+    for (g, color), (preset, style) in [(gc, ps) for gc in zip(GENERATORS, ("C0", "C1", "C2"))
+                                        for ps in zip(presets, ("o-", "s:", "^-."))]:
+        rs = [r for r in rows if r.get("generator") == g and r.get("preset", "paper") == preset and "error" not in r]
         if not rs:
             continue
         ns = [r["elements"] for r in rs]
         ts = [r["time_per_step_s"] for r in rs]
-        ax.loglog(ns, ts, "o-", color=color, label=g)
+        ax.loglog(ns, ts, style, color=color, label=f"{g} ({preset})")
         # ideal linear scaling through the largest run
         ax.loglog([ns[0], ns[-1]], [ts[-1] * ns[0] / ns[-1], ts[-1]], "--", color=color, alpha=0.5, lw=1)
     ax.plot([], [], "k--", alpha=0.5, lw=1, label="ideal linear (through largest N)")

@@ -40,11 +40,13 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FULL = dict(vdw_radii=["r=3.39", "r=6.78", "r=10.17"], vdw_points=10, pair_short_A=120.0, pair_long_A=240.0,
             eq2_grid=512, slide_points=5, slide_long_A=300.0, slide_short_A=120.0,
             beam_A=202.4, swing_ps=205.0, sample_ps=0.25,
-            ring_A=5060.0, ring_bend_ps=221.4, ring_slide_ps=2767.5, ring_settle_ps=332.1)
+            ring_A=5060.0, ring_bend_ps=221.4, ring_slide_ps=2767.5, ring_settle_ps=332.1,
+            film_elements=20000, film_ps=3.0)
 QUICK = dict(vdw_radii=["r=10.17"], vdw_points=4, pair_short_A=120.0, pair_long_A=240.0,
              eq2_grid=256, slide_points=3, slide_long_A=240.0, slide_short_A=101.2,
              beam_A=101.2, swing_ps=55.0, sample_ps=0.1,
              ring_A=4048.0, ring_cells=4, ring_bend_ps=100.0, ring_slide_ps=150.0, ring_settle_ps=30.0,
+             film_elements=2000, film_ps=0.5,
              reference_skip=["dt-0.25", "cells-1"])
 
 
@@ -96,9 +98,9 @@ class Runner:
             rec = json.load(f)
         if rec.get("status") != "completed":
             raise RunFailed(rec.get("status", "no status"))
-        t0 = sc["tube"][0]
+        t0 = sc["tube"][0] if sc["tube"] else {"preset": "paper-mwcnt"}  # a generated scene has none
         rec["_spacing_A"] = scenes.spacing(t0, int(t0.get("cells_per_element", 2)))
-        rec["_elements"] = [t["elements"] for t in sc["tube"]]
+        rec["_elements"] = [t["elements"] for t in sc["tube"]] or [rec["elements"]]
         rec["_process_s"] = elapsed
         return rec
 
@@ -205,12 +207,15 @@ def main(argv=None):
     ring_ref_ov, ring_ref_used = knobs.combine([i for i in knobs.REFERENCE_FROM if i not in knobs.RING_REFERENCE_SKIP],
                                                avail)
     rec_ov, rec_used = knobs.combine(knobs.RECOMMENDED_FROM, avail)
+    near_ov, near_used = knobs.combine(knobs.CANDIDATE_NEAREST_FROM, avail)
     rows = [dict(id=s[0], knob=s[1], value=s[2], overrides=s[3], ring=s[5]) for s in chosen]
     rows.append(dict(id="reference", knob="most accurate", value=" + ".join(ref_used) or "baseline",
                      overrides=ref_ov, ring=True, ring_overrides=ring_ref_ov,
                      ring_value=" + ".join(ring_ref_used) or "baseline"))
     rows.append(dict(id="recommended", knob="candidate default", value=" + ".join(rec_used) or "baseline",
                      overrides=rec_ov, ring=True))
+    rows.append(dict(id="candidate-nearest", knob="candidate default", value=" + ".join(near_used) or "baseline",
+                     overrides=near_ov, ring=True))
     obs_list = [o(cfg) for o in observables.ALL]
     if args.observables:
         obs_list = [o for o in obs_list if o.id in args.observables.split(",")]
@@ -218,7 +223,7 @@ def main(argv=None):
     # 3. the runs, biggest first so the long rings overlap the small runs
     tasks = []
     for row in rows:
-        if row["id"] not in avail and row["id"] not in ("reference", "recommended", "baseline"):
+        if row["id"] not in avail and row["id"] not in knobs.CANDIDATES + ("baseline",):
             continue
         for o in obs_list:
             if o.id == "ring" and not (args.quick or row["ring"]):

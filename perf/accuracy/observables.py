@@ -301,4 +301,46 @@ class Ring:
     error_note = "max of the relative differences of radius and overlap"
 
 
-ALL = [VdwCurve, Adhesion, Sliding, Cantilever, Vibration, Ring]
+class Film:
+    """A generated film (configs/film.toml) relaxed for a fixed simulated time: the cost of each
+    setting at scale (the ring is one tube; a film has ~50 vdW neighbours per element) and the
+    potential energy per element it reaches. The energy is a dynamical quantity (a damped
+    relaxation from the generated layout, same simulated time), so its error mixes the model's
+    with the trajectory's; the cost is the point."""
+    id = "film"
+    title = "film, cost at scale"
+    unit = "eV/element"
+    ignore = ("tube.",)  # a generated film has no [[tube]] entries
+    cost = 20
+
+    def __init__(self, cfg):
+        self.cfg = cfg
+
+    def runs(self):
+        return [Run("film", scenes.film(self.cfg["film_elements"], self.cfg["film_ps"]), timed=True)]
+
+    def measure(self, rec):
+        r = rec["film"]
+        f = r["final"]
+        return {"potential_per_element": (f.get("bond_energy_eV", 0.0) + f["vdw_energy_eV"]) / r["elements"],
+                "elements": r["elements"], "steps": r["steps"], "dt_fs": r["dt_ps"] * 1e3,
+                "step_s": r["loop_time_s"] / max(r["steps"], 1),
+                "element_steps_per_s": r["element_steps_per_s"]}
+
+    def analytic(self):
+        return None
+
+    def analytic_of(self, m):
+        return None
+
+    def error(self, m, ref):
+        return _rel(m["potential_per_element"], ref["potential_per_element"])
+
+    def summary(self, m):
+        return m["potential_per_element"]
+
+    error_note = ("relative difference of the potential energy per element after the same simulated time "
+                  "(dynamical: model and trajectory); the time is the point")
+
+
+ALL = [VdwCurve, Adhesion, Sliding, Cantilever, Vibration, Ring, Film]

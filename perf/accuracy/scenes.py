@@ -19,7 +19,7 @@ PAPER_CELL = 5.06 / 2  # A, the paper preset's length per translational cell
 ARMCHAIR_CELL = math.sqrt(3.0) * 1.42
 
 EFFECT_OF_SECTION = {"bonds": "bonds", "vdw": "vdw"}
-TABLES = ["scene", "bonds", "vdw", "damping", "time", "precision"]
+TABLES = ["scene", "generator", "bonds", "vdw", "damping", "time", "precision"]
 
 
 def spacing(tube, cells):
@@ -193,6 +193,19 @@ def two_tubes(length_A, start_gap_A=30.0, tol="1e-6 eV/A"):
     sc["vdw"] = {"skin": "5 A"}
     sc["damping"] = {"local_alpha": 0.7}
     sc["stage"] = [{"name": "relax", "_role": "relax", "steps": 400000, "min_steps": 1000, "until_max_force": tol}]
+    return sc
+
+
+def film(elements, time_ps):
+    """configs/film.toml (random in-plane tubes, 4 layers, periodic in x and y) relaxed for a
+    simulated time: what the settings cost at scale, where the ring is one tube."""
+    sc = _base("film", ["bonds", "vdw", "local_damping"])
+    sc["generator"] = {"type": "film", "elements": int(elements), "seed": 1, "preset": "paper-mwcnt",
+                       "tube_elements": 50, "layers": 4, "coverage": 0.25}
+    sc["vdw"] = {"skin": "10 A"}
+    sc["damping"] = {"local_alpha": 0.7}
+    sc["stage"] = [{"name": "relax", "_time_ps": time_ps}]
+    sc["output"]["checkpoint"] = False
     return sc
 
 

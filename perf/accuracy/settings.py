@@ -48,6 +48,10 @@ RING_REFERENCE_SKIP = ["dt-0.25", "cells-1"]
 # A candidate default: chosen from the front of a full run (see docs/validation.md,
 # "Accuracy and cost"). Settings not available are left out of it.
 RECOMMENDED_FROM = ["vdw-eq2", "vdw-multi", "vdw-tapered", "dt-0.8"]
+# The same without the multi rule: the candidate if the multi rule's cost at scale (the film
+# observable) is more than the accuracy it buys is worth (docs/validation.md says which won).
+CANDIDATE_NEAREST_FROM = ["vdw-eq2", "vdw-tapered", "dt-0.8"]
+CANDIDATES = ("reference", "recommended", "candidate-nearest")
 
 
 def by_id():

@@ -42,6 +42,7 @@ VdwEq2Tabulated<MemSpace> make_vdw_eq2_law(const TubeParams& p, double core_swit
   law.A = p.A;
   law.B = p.B;
   law.r = p.tube_radius;
+  law.inv_r = 1.0 / p.tube_radius;
   law.cutoff = p.cutoff;
   law.cutoff2 = p.cutoff * p.cutoff;
   law.D_switch = core_switch_D;
@@ -69,6 +70,7 @@ VdwLawFloat<MemSpace> make_vdw_law_float(const TubeParams& p, double core_switch
     o.A = static_cast<float>(d.A);
     o.B = static_cast<float>(d.B);
     o.r = static_cast<float>(d.r);
+    o.inv_r = static_cast<float>(d.inv_r);
     o.cutoff = d.cutoff;
     o.cutoff2 = d.cutoff2;
     o.D_switch = static_cast<float>(d.D_switch);
