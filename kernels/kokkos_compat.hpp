@@ -3,6 +3,15 @@
 // the device math functions moved from Kokkos::Experimental to Kokkos.
 #include <Kokkos_Core.hpp>
 
+// Forces a helper lambda inline in host code (GCC, Clang). A pair loop's helper that the
+// compiler keeps out of line holds the accumulators it captures by reference in memory, not in
+// registers (measured: the nearest rule's run closer, 17% of a film step). Empty for nvcc.
+#if defined(__GNUC__) && !defined(__CUDACC__)
+#define CNTDEM_INLINE_LAMBDA __attribute__((always_inline))
+#else
+#define CNTDEM_INLINE_LAMBDA
+#endif
+
 namespace cntdem::math {
 #if KOKKOS_VERSION >= 40000
 using Kokkos::atan2;

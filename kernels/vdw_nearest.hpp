@@ -111,7 +111,7 @@ class VdwNearest {
           NeighborOffset best_k = 0;
           double best_r2 = 0, best_dx = 0, best_dy = 0, best_dz = 0;  // d = x_best - x_i
           // closes the current run: records the nearest element of it
-          auto close_run = [&]() {
+          auto close_run = [&]() CNTDEM_INLINE_LAMBDA {
             if (nc < cap) {
               double V, g;
               law.pair(best_r2, V, g);
@@ -138,7 +138,7 @@ class VdwNearest {
           const NeighborOffset k0 = row < end && NeighborPairInfo::continues_run(info(row))
                                         ? NeighborPairInfo::first_run_start(info, row, end)
                                         : row;
-          auto scan = [&](const auto& image) {
+          auto scan = [&](const auto& image) CNTDEM_INLINE_LAMBDA {
             for (NeighborOffset t = row; t < end; ++t) {
               const NeighborOffset k = t + (k0 - row) < end ? t + (k0 - row) : t + (k0 - row) - (end - row);
               const int j = nb(k);

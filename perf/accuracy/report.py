@@ -278,6 +278,9 @@ def _detail(o, e):
                 f"{m['model_continuum']:.5f} 1/ps; fit rms {m['fit_rms_relative']:.1e}")
     if o.id == "ring":
         return f"overlap {m['overlap']:.1f} nm, {'closed' if m['closed'] else 'OPEN'}, {m['contact_elements']} in contact"
+    if o.id == "film":
+        return (f"{m['elements']} elements, dt {m['dt_fs']:.2f} fs, {m['step_s'] * 1e3:.2f} ms per step "
+                f"({m['element_steps_per_s']:.3g} element-steps/s)")
     if o.id == "vdw_curve":
         return ""
     return ""
