@@ -36,13 +36,15 @@ struct NoImage {
 template <class ExecSpace, class Law = VdwEq1>
 class VdwNearest {
  public:
-  static constexpr int kMaxChoices = 32;  // runs per element (a hexagonal bundle needs 18); fits a mark byte
+  // runs per element: a hexagonal bundle needs 18, one of staggered short tubes up to 36 (two
+  // tube pieces per neighbour column); fits a mark byte
+  static constexpr int kMaxChoices = 64;
   using S = SystemState<ExecSpace>;
   using mem = typename S::mem_space;
   using policy = Kokkos::RangePolicy<ExecSpace>;
 
   // The choice table holds one factor h for each of `capacity` choices per element, grown on
-  // demand up to kMaxChoices (a film needs ~8, a hexagonal bundle 18): compact, so that the
+  // demand up to kMaxChoices (a film needs ~8, a hexagonal bundle 18 to 36): compact, so that the
   // gather's reads of the neighbours' choices mostly hit the cache (a fixed table of 32 force
   // vectors spread them over 77 MB at 10^5 elements, one cache miss per reaction).
   VdwNearest(const S& s, const Law& law)
