@@ -137,7 +137,9 @@ class BondForces {
   }
 
   // force/torque += bond contributions (kernels/bond_gather.hpp).
-  void gather(const S& s) const { gather_bond_loads(s, force_j_, moment_j_, contact_); }
+  void gather(const S& s, const bool assign = false) const {
+    gather_bond_loads(s, force_j_, moment_j_, contact_, assign);
+  }
 
   // Elastic energy of all bonds, from the bond memory the last compute() left (the same
   // values, so the same bits as evaluating it there; only thermo steps need it, and it costs

@@ -118,7 +118,9 @@ class BondForcesTotal {
         });
   }
 
-  void gather(const S& s) const { gather_bond_loads(s, force_j_, moment_j_, contact_); }
+  void gather(const S& s, const bool assign = false) const {
+    gather_bond_loads(s, force_j_, moment_j_, contact_, assign);
+  }
   double energy() const { return sum_bond_scalar<ExecSpace>(energy_, "cntdem::bond::energy"); }
 
   // Per-bond loads of the last compute(): force on end j at the contact point,

@@ -11,11 +11,11 @@
 
 namespace cntdem {
 
-// force/torque += bond contributions.
+// force/torque += bond contributions (assign: force/torque = bond contributions).
 template <class ExecSpace>
 void gather_bond_loads(const SystemState<ExecSpace>& s, const typename SystemState<ExecSpace>::Vec& force_j,
                        const typename SystemState<ExecSpace>::Vec& moment_j,
-                       const typename SystemState<ExecSpace>::Vec& contact) {
+                       const typename SystemState<ExecSpace>::Vec& contact, const bool assign = false) {
   auto x = s.x, f = s.force, t = s.torque;
   auto offsets = s.incidence_offsets, inc = s.incidence;
   auto fj = force_j, mj = moment_j, xc = contact;
@@ -33,12 +33,16 @@ void gather_bond_loads(const SystemState<ExecSpace>& s, const typename SystemSta
           fe += fb;
           te += mb + cross(lever, fb);
         }
-        f(e, 0) += fe.x;
-        f(e, 1) += fe.y;
-        f(e, 2) += fe.z;
-        t(e, 0) += te.x;
-        t(e, 1) += te.y;
-        t(e, 2) += te.z;
+        // assign: the pipeline's first write of the step, in place of clearing the arrays
+        // (0 + x: the same bits as adding to a cleared array, -0 included)
+        const Vec3<double> f0 = assign ? Vec3<double>{} : Vec3<double>{f(e, 0), f(e, 1), f(e, 2)};
+        const Vec3<double> t0 = assign ? Vec3<double>{} : Vec3<double>{t(e, 0), t(e, 1), t(e, 2)};
+        f(e, 0) = f0.x + fe.x;
+        f(e, 1) = f0.y + fe.y;
+        f(e, 2) = f0.z + fe.z;
+        t(e, 0) = t0.x + te.x;
+        t(e, 1) = t0.y + te.y;
+        t(e, 2) = t0.z + te.z;
       });
 }
 

@@ -32,6 +32,14 @@ def per_element(label, b, m, c):
         # own choices read, row of m ints, neighbours' choice counts/ids through
         # cache (counted once per element: I + c*I), f read + written
         "vdw::nearest_gather": I + c * 3 * D + 2 * I + m * I + I + c * I + 2 * 3 * D,
+        # multi rule: x read, chain ends 2I, tube and index 2I, the 64-byte line record and the
+        # link written (neighbours' positions through the cache)
+        "vdw::multi_tangents": 3 * D + 4 * I + 64 + I,
+        # own record 64 and tube_loop I, offsets 2I, row of m ints, f read + written, dE/dtau
+        # written 3D, energy D, count I (neighbours' records through the cache)
+        "vdw::multi_pairs": 64 + I + 2 * I + m * I + 2 * 3 * D + 3 * D + D + I,
+        # link I, chain ends 2I, own dE/dtau 3D, f read + written (neighbours' dE/dtau through the cache)
+        "vdw::multi_tangent_ends": 3 * I + 3 * D + 2 * 3 * D,
         # force, torque, mass, inertia, mask read; v, omega, x (3D each) and q (4D) read + written
         "integrate::leapfrog_damped": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D),
         "integrate::leapfrog": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D),

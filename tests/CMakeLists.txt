@@ -96,7 +96,8 @@ endif()
 # measured in perf/, not in tests). Each must write its table with no failed run.
 set(bench_args_bench_backends "--quick --backends serial,openmp")
 set(bench_args_scaling "--quick --backend openmp")
-foreach(bench bench_backends scaling)
+set(bench_args_speed_targets "--quick --backend openmp")
+foreach(bench bench_backends scaling speed_targets)
   add_test(NAME perf_${bench}_quick
     COMMAND /bin/sh -c "CNTDEM_BIN='$<TARGET_FILE:cntdem>' bash '${CMAKE_SOURCE_DIR}/perf/${bench}.sh' ${bench_args_${bench}} --out '${CMAKE_BINARY_DIR}/perf-quick' 2>&1")
   set_tests_properties(perf_${bench}_quick PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS perf

@@ -18,8 +18,10 @@ class BondStage final : public ForceStage<ExecSpace> {
   // the incremental law integrates the relative motion over the increment
   void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) override {
     timers.time("bonds::parallel_bond", [&] { bonds_.compute(s, step.increment, step.remap); });
-    timers.time("bonds::gather", [&] { bonds_.gather(s); });
+    timers.time("bonds::gather", [&] { bonds_.gather(s, first_write_); });
   }
+  // The gather writes every element: as the pipeline's first stage it replaces the force clear.
+  bool take_first_write() override { return first_write_ = true; }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
   bool virial(const SystemState<ExecSpace>& s, Tensor3& w) const override {
     w += bond_virial(s, bonds_.force_on_j());
@@ -44,6 +46,7 @@ class BondStage final : public ForceStage<ExecSpace> {
   }
 
  private:
+  bool first_write_ = false;
   BondForces<ExecSpace> bonds_;
 };
 

@@ -55,6 +55,9 @@ class ForceStage {
   virtual ~ForceStage() = default;
   virtual std::string label() const = 0;  // the effect's name
   virtual void compute(const SystemState<ExecSpace>& s, const StepContext& step, KernelTimers& timers) = 0;
+  // Asked once, of the pipeline's first stage: may its compute() write (not add) every element's
+  // force and torque, so that the step needs no clearing kernel? true = it will from now on.
+  virtual bool take_first_write() { return false; }
   // Work at the other points of a step, for effects that need it (each
   // returns whether it ran): before the forces are cleared, after the forces
   // and the stage's loads (before velocity Verlet closes the step), and at

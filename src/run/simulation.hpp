@@ -200,7 +200,7 @@ class Simulation {
     forces_step_ = step_;
     const StepContext ctx = context();
     run_hook(&ForceStage<ExecSpace>::before_forces, ctx);
-    timers_.time("clear_forces", [&] { clear_forces(s_); });
+    if (!first_stage_clears_) timers_.time("clear_forces", [&] { clear_forces(s_); });
     for (auto& st : stages_) {
       st->compute(s_, ctx, timers_);
       after_effect(st->label());
@@ -393,7 +393,8 @@ class Simulation {
   long step_ = 0;
   double time_ = 0;
   long forces_step_ = -1;
-  bool stress_on_ = false;  // [output] stress, or a stage that deforms the box
+  bool first_stage_clears_ = false;  // the first stage writes every force (no clearing kernel)
+  bool stress_on_ = false;           // [output] stress, or a stage that deforms the box
   // The box's periodic edges now and at the current stage's start (deform_box
   // strains from there): checkpointed, and copied into s_.box after a restore.
   Kokkos::View<double*, Kokkos::HostSpace> box_state_{"cntdem::box_state", 6};
@@ -448,6 +449,7 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
     if (effect.name == "bonds") bonds_ = st.get();
     stages_.push_back(std::move(st));
   }
+  first_stage_clears_ = !stages_.empty() && stages_.front()->take_first_write();
   double rmin = 1e300, spacing = 1e300;
   dt_undamped_ = 1e300;
   for (const auto& p : host.types) {

@@ -21,8 +21,10 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
   // Nothing is integrated: the increment time is not needed.
   void compute(const SystemState<ExecSpace>& s, const StepContext&, KernelTimers& timers) override {
     timers.time("bonds::parallel_bond_total", [&] { bonds_.compute(s); });
-    timers.time("bonds::gather", [&] { bonds_.gather(s); });
+    timers.time("bonds::gather", [&] { bonds_.gather(s, first_write_); });
   }
+  // The gather writes every element: as the pipeline's first stage it replaces the force clear.
+  bool take_first_write() override { return first_write_ = true; }
   std::vector<std::pair<std::string, double>> energies() const override { return {{"bond", bonds_.energy()}}; }
   bool virial(const SystemState<ExecSpace>& s, Tensor3& w) const override {
     w += bond_virial(s, bonds_.force_on_j());
@@ -46,6 +48,7 @@ class TotalBondStage final : public ForceStage<ExecSpace> {
   }
 
  private:
+  bool first_write_ = false;
   BondForcesTotal<ExecSpace> bonds_;
 };
 
