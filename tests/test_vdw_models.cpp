@@ -287,6 +287,32 @@ TYPED_TEST(VdwModels, MultiRuleForcesAcrossBentAndStretchedChains) {
     }
 }
 
+TYPED_TEST(VdwModels, MultiRuleRefusesTangentsLongerThanTheListReach) {
+  using E = TypeParam;
+  // The list's reach covers tangents up to 1.75 element spacings (kernels/vdw_multi.hpp): tube a
+  // stretched uniformly to 1.7 T still runs, to 1.8 T beside tube b is refused by name.
+  VdwKnobs k;
+  k.rule = "multi";
+  const Scene sc = parse_paper_scene(two_tube_scene(k, 10, 10, 23.5, 0.0, 0.0), "test");
+  const HostSystem h = build_system(sc);
+  VdwProbe<E> probe(sc, h);
+  auto stretched = [&](const double factor) {
+    std::vector<double> x = h.x;
+    for (int i = 0; i < h.n; ++i)
+      if (h.tube[i] == h.tube[0]) x[3 * i] *= factor;  // tube a lies along x from the origin
+    return x;
+  };
+  double E0 = 0;
+  EXPECT_NO_THROW(probe.evaluate(stretched(1.7), &E0));
+  try {
+    probe.evaluate(stretched(1.8), &E0);
+    FAIL() << "a tangent of 1.8 spacings beside another tube must be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 75% longer than the element spacing"), std::string::npos)
+        << e.what();
+  }
+}
+
 TYPED_TEST(VdwModels, MultiRuleIsOffsetIndependentNearestIsCorrugated) {
   (void)sizeof(TypeParam);  // the helpers run on the host backend; the rule code is the same
   // A 12-element tube sliding beside the middle of a 40-element one at L0: multi's energy must not
