@@ -26,6 +26,11 @@ import bench_lib as bl  # noqa: E402
 import bytes_model  # noqa: E402
 
 PRESETS = ("paper", "recommended")
+# A scene's own [vdw] and [time] keys override its preset's (configs/ring.toml states the nearest
+# rule and 0.8 dt_c): for "recommended" every knob of the preset is set explicitly, so each run
+# measures the model the preset names (src/scene/model_presets.hpp).
+PRESET_KEYS = {"paper": [],
+               "recommended": ["vdw.rule=multi", "vdw.energy=eq2", "vdw.cutoff=tapered", "time.safety=0.8"]}
 
 
 def scene_path(name):
@@ -48,7 +53,7 @@ class Session:
         if self.left() < 20:
             self.runs.append({"tag": tag, "preset": preset, "error": "not run: the time budget was spent"})
             return None
-        ov = list(overrides) + [f"model.preset={preset}"] + bl.QUIET_OUTPUT
+        ov = list(overrides) + [f"model.preset={preset}"] + PRESET_KEYS[preset] + bl.QUIET_OUTPUT
         print(f"[speed] {tag} ({preset}) ...", file=sys.stderr, flush=True)
         try:
             rec = bl.run(self.binp, scene_path(scene), os.path.join(bl.ROOT, "out", "speed_targets", tag + "-" + preset),
