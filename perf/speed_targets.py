@@ -174,7 +174,7 @@ def gpu_targets(s, q):
         if d and m:
             s.record(f"film {mid:.0e}, mixed precision speed-up over double", p,
                      m["element_steps_per_s"] / d["element_steps_per_s"], "x",
-                     f"|ΔE_total|/|E_total| after 200 steps: "
+                     f"relative difference of E_total after 200 steps: "
                      f"{abs(m['total_energy_eV'] - d['total_energy_eV']) / abs(d['total_energy_eV']):.1e}")
 
 
