@@ -94,7 +94,9 @@ def write_tables(a, backend, gpu, copy_bw, rows):
         paper = {(r["generator"], r["target_n"]): r for r in rows if r.get("preset", "paper") == "paper" and "error" not in r}
         for r in rows:
             if "error" in r:
-                f.write(f"| {r['generator']} | {r.get('preset', '')} | {r['target_n']} | failed: {r['error'][:100]} |||||||\n")
+                why = [l for l in r["error"].splitlines() if l.strip()]
+                why = next((l for l in why if l.startswith("cntdem:")), why[-1] if why else "")
+                f.write(f"| {r['generator']} | {r.get('preset', '')} | {r['target_n']} | failed: {why[:160].replace('|', '/')} |||||||\n")
                 continue
             b = paper.get((r["generator"], r["target_n"]))
             vs = f"{r['time_per_step_s'] / b['time_per_step_s']:.2f}x" if b and r.get("preset", "paper") != "paper" else ""
