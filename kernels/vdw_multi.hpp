@@ -23,12 +23,14 @@
 // observer (its own force), and the term (i; k), where its line is observed (the force on k
 // through d, and dE/dtau_k, kept per element). A second pass hands each dE/dtau_j to the two
 // elements that define tau_j. Every sum runs in a fixed order (row order, then the chain), so
-// Serial, OpenMP and CUDA give the same bits per element; the observer's and the line's threads
+// Serial and OpenMP give the same bits per element, for any thread count; a GPU's lanes split a
+// row's sum in a fixed tree (kernels/row_policy.hpp), deterministic too; the observer's and the line's threads
 // compute the same term from the same bits (d = x_obs - x_line, exact under negation), so
 // Newton's third law holds to round-off. A term needs only its observer and its line element in
 // each other's rows: the list's reach list_cutoff() covers |d| < sqrt(rc^2 + 4 |tau|^2) for
 // tangents up to 75% longer than the spacing, checked at run time.
 #include "neighbor_list.hpp"
+#include "row_policy.hpp"
 #include "virial.hpp"
 
 #include <cmath>
@@ -106,6 +108,32 @@ struct alignas(64) MultiLineRecord {
   double inv_q;   // 1 / |tau|^2 (0 for a lone element)
   int tube, index;
 };
+
+// One row's sums in the pair pass: force and dE/dtau on the row's element, its energy, its
+// acting terms (a reduction value: a GPU's lanes split the row, kernels/row_policy.hpp).
+struct MultiRowSum {
+  Vec3<double> f, g;
+  double e = 0;
+  int n = 0;
+  KOKKOS_INLINE_FUNCTION MultiRowSum& operator+=(const MultiRowSum& o) {
+    f += o.f;
+    g += o.g;
+    e += o.e;
+    n += o.n;
+    return *this;
+  }
+};
+
+}  // namespace cntdem
+
+namespace Kokkos {
+template <>
+struct reduction_identity<cntdem::MultiRowSum> {
+  KOKKOS_FORCEINLINE_FUNCTION static cntdem::MultiRowSum sum() { return cntdem::MultiRowSum(); }
+};
+}  // namespace Kokkos
+
+namespace cntdem {
 
 template <class ExecSpace, class Law>
 class VdwMulti {
@@ -189,8 +217,13 @@ class VdwMulti {
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int excl = excl_;
     const double max_q = max_q_;
+    const int n = s.n;
+    using Rows = RowPolicy<ExecSpace>;
     Kokkos::parallel_for(
-        "cntdem::vdw::multi_pairs", policy(0, s.n), KOKKOS_LAMBDA(const int k) {
+        "cntdem::vdw::multi_pairs", Rows::for_rows(nl.mean_row_length()).make(n),
+        KOKKOS_LAMBDA(const typename Rows::member& team) {
+          const int k = Rows::row(team);
+          if (k >= n) return;
           const MultiLineRecord lk = line(k);
           const double xk = lk.x[0], yk = lk.x[1], zk = lk.x[2];
           const Vec3<double> tk{lk.tau[0], lk.tau[1], lk.tau[2]};
@@ -198,48 +231,53 @@ class VdwMulti {
           const int loop_k = tube_loop(k);
           const bool wraps = !image_free.contains(xk, yk, zk);
           const NeighborOffset row = offsets(k), end = offsets(k + 1);
-          // a tangent longer than the list's reach allows could hide a term beyond the row
-          if (qk > max_q && end > row) overflow() = 1;
-          Vec3<double> fk, gk;
-          double e = 0;
-          int nc = 0;
-          for (NeighborOffset r = row; r < end; ++r) {
-            const MultiLineRecord& li = line(nb(r));
-            double dx = xk - li.x[0], dy = yk - li.x[1], dz = zk - li.x[2];  // d = x_k - x_i
-            if (wraps) box.minimum_image(dx, dy, dz);
-            const Vec3<double> ti{li.tau[0], li.tau[1], li.tau[2]};
-            // neither term acts unless |d|^2 < rc^2 + 4 |tau|^2 for its line
-            const double r2 = dx * dx + dy * dy + dz * dz, qi = dot(ti, ti);
-            if (r2 >= law.cutoff2 + 4.0 * (qi > qk ? qi : qk)) continue;
-            const Vec3<double> d{dx, dy, dz}, dm{-dx, -dy, -dz};
-            // (k; i): k observes i's line; (i; k): i observes k's line. One branch for both.
-            const MultiTermGeometry g1 = multi_term_geometry(d, ti, li.inv_q);
-            const MultiTermGeometry g2 = multi_term_geometry(dm, tk, lk.inv_q);
-            // chain exclusion, one wider than the list's (symmetric in k and i)
-            const bool allowed = (li.tube != lk.tube) | (chain_distance(li.index, lk.index, loop_k) >= excl);
-            const bool act1 = allowed & multi_term_acts(g1, law.cutoff2);
-            const bool act2 = allowed & multi_term_acts(g2, law.cutoff2);
-            if (!(act1 | act2)) continue;
-            double E;
-            Vec3<double> gd, gt;
-            if (act1) {
-              multi_term_energy(law, g1, d, ti, li.inv_q, E, gd, gt);
-              e += E;
-              fk -= gd;
-              ++nc;
-            }
-            if (act2) {
-              multi_term_energy(law, g2, dm, tk, lk.inv_q, E, gd, gt);
-              fk += gd;
-              gk += gt;
-            }
-          }
-          f(k, 0) += fk.x;
-          f(k, 1) += fk.y;
-          f(k, 2) += fk.z;
-          for (int c = 0; c < 3; ++c) grad(k, c) = c == 0 ? gk.x : c == 1 ? gk.y : gk.z;
-          energy(k) = e;
-          count(k) = nc;
+          MultiRowSum sum;
+          Kokkos::parallel_reduce(
+              Kokkos::ThreadVectorRange(team, static_cast<int>(end - row)),
+              [&](const int q, MultiRowSum& acc) {
+                const MultiLineRecord& li = line(nb(row + q));
+                double dx = xk - li.x[0], dy = yk - li.x[1], dz = zk - li.x[2];  // d = x_k - x_i
+                if (wraps) box.minimum_image(dx, dy, dz);
+                const Vec3<double> ti{li.tau[0], li.tau[1], li.tau[2]};
+                // neither term acts unless |d|^2 < rc^2 + 4 |tau|^2 for its line
+                const double r2 = dx * dx + dy * dy + dz * dz, qi = dot(ti, ti);
+                if (r2 >= law.cutoff2 + 4.0 * (qi > qk ? qi : qk)) return;
+                const Vec3<double> d{dx, dy, dz}, dm{-dx, -dy, -dz};
+                // (k; i): k observes i's line; (i; k): i observes k's line. One branch for both.
+                const MultiTermGeometry g1 = multi_term_geometry(d, ti, li.inv_q);
+                const MultiTermGeometry g2 = multi_term_geometry(dm, tk, lk.inv_q);
+                // chain exclusion, one wider than the list's (symmetric in k and i)
+                const bool allowed = (li.tube != lk.tube) | (chain_distance(li.index, lk.index, loop_k) >= excl);
+                const bool act1 = allowed & multi_term_acts(g1, law.cutoff2);
+                const bool act2 = allowed & multi_term_acts(g2, law.cutoff2);
+                if (!(act1 | act2)) return;
+                double E;
+                Vec3<double> gd, gt;
+                if (act1) {
+                  multi_term_energy(law, g1, d, ti, li.inv_q, E, gd, gt);
+                  acc.e += E;
+                  acc.f -= gd;
+                  ++acc.n;
+                }
+                if (act2) {
+                  multi_term_energy(law, g2, dm, tk, lk.inv_q, E, gd, gt);
+                  acc.f += gd;
+                  acc.g += gt;
+                }
+              },
+              sum);
+          Kokkos::single(Kokkos::PerThread(team), [&]() {
+            // a tangent longer than the list's reach allows could hide a term beyond the row
+            if (qk > max_q && end > row) overflow() = 1;
+            f(k, 0) += sum.f.x;
+            f(k, 1) += sum.f.y;
+            f(k, 2) += sum.f.z;
+            grad(k, 0) = sum.g.x;
+            grad(k, 1) = sum.g.y;
+            grad(k, 2) = sum.g.z;
+            energy(k) = sum.e;
+            count(k) = sum.n;
+          });
         });
   }
 

@@ -45,6 +45,18 @@ KOKKOS_INLINE_FUNCTION T norm(const Vec3<T>& a) {
   return math::sqrt(dot(a, a));
 }
 
+}  // namespace cntdem
+
+// Vec3 sums in Kokkos reductions (a GPU's lanes splitting a row, kernels/row_policy.hpp)
+namespace Kokkos {
+template <class T>
+struct reduction_identity<cntdem::Vec3<T>> {
+  KOKKOS_FORCEINLINE_FUNCTION static cntdem::Vec3<T> sum() { return cntdem::Vec3<T>(); }
+};
+}  // namespace Kokkos
+
+namespace cntdem {
+
 template <class T>
 struct Quat {
   T w, x, y, z;

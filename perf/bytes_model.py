@@ -9,7 +9,7 @@ Counts follow the Views each kernel touches (kernels/*.hpp). Symbols:
 A kernel label that is not modelled here is reported as such, never guessed.
 Each line of the table below gives the derivation of its count."""
 
-D, I = 8, 4  # bytes of a double and an int
+D, I, L = 8, 4, 8  # bytes of a double, an int and a list offset (int64)
 
 
 def per_element(label, b, m, c):
@@ -26,18 +26,19 @@ def per_element(label, b, m, c):
         "bonds::gather": 3 * D + 2 * I + 2 * b * I + b * 9 * D + 2 * 6 * D,
         # max |x - x_build|: two position arrays read
         "vdw::displacement_check": 2 * 3 * D,
-        # x, tube, index read once per element; offsets, row of m ints; choices
-        # written (j int + 3D force), count int, energy D
-        "vdw::nearest_choose": 3 * D + 2 * I + 2 * I + m * I + c * (I + 3 * D) + I + D,
-        # own choices read, row of m ints, neighbours' choice counts/ids through
-        # cache (counted once per element: I + c*I), f read + written
-        "vdw::nearest_gather": I + c * 3 * D + 2 * I + m * I + I + c * I + 2 * 3 * D,
+        # x read once per element, offsets 2 int64, row of m neighbour ints and m pair-info ints,
+        # a mark byte written per choice (in the chosen element's row), choice count I, own force
+        # 3D, energy D (neighbours' positions through the cache)
+        "vdw::nearest_choose": 3 * D + 2 * L + 2 * m * I + c + I + 3 * D + D,
+        # x and own force read, offsets 2 int64, row of m mark bytes read and c cleared, a
+        # neighbour int per mark, f read + written (the reaction's factor is recomputed)
+        "vdw::nearest_gather": 3 * D + 3 * D + 2 * L + m + c + c * I + 2 * 3 * D,
         # multi rule: x read, chain ends 2I, tube and index 2I, the 64-byte line record and the
         # link written (neighbours' positions through the cache)
         "vdw::multi_tangents": 3 * D + 4 * I + 64 + I,
-        # own record 64 and tube_loop I, offsets 2I, row of m ints, f read + written, dE/dtau
+        # own record 64 and tube_loop I, offsets 2 int64, row of m ints, f read + written, dE/dtau
         # written 3D, energy D, count I (neighbours' records through the cache)
-        "vdw::multi_pairs": 64 + I + 2 * I + m * I + 2 * 3 * D + 3 * D + D + I,
+        "vdw::multi_pairs": 64 + I + 2 * L + m * I + 2 * 3 * D + 3 * D + D + I,
         # link I, chain ends 2I, own dE/dtau 3D, f read + written (neighbours' dE/dtau through the cache)
         "vdw::multi_tangent_ends": 3 * I + 3 * D + 2 * 3 * D,
         # force, torque, mass, inertia, mask read; v, omega, x (3D each) and q (4D) read + written

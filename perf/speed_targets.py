@@ -147,6 +147,9 @@ def gpu_targets(s, q):
     for p in PRESETS:
         r = s.run("film-1e3", "film", p, ["generator.elements=1000", f"stage[0].steps={500 if q else 5000}"])
         s.target("a step of the 10^3 film", p, r and r["step_s"] * 1e6, 40.0, "µs", False)
+        # where a small step's time goes (each kernel group fenced: latency included)
+        s.run("film-1e3-profiled", "film", p, ["generator.elements=1000", f"stage[0].steps={200 if q else 2000}"],
+              profile=True)
     for p in PRESETS:
         timed = s.run(f"film-{big:.0e}", "film", p, [f"generator.elements={big}", "stage[0].steps=100"])
         prof = s.run(f"film-{big:.0e}-profiled", "film", p, [f"generator.elements={big}", "stage[0].steps=30"],

@@ -4,9 +4,10 @@
 //  - Force evaluations at step 0 (vdW only: bonds are formed stress-free) and
 //    at steps 1 and 10 (every bond loaded by the motion since) agree to a
 //    relative 1e-12 of the largest component: each backend evaluates the same
-//    formulas in the same order (per-element gathers, no atomics), so they can
-//    differ only by the rounding of contracted multiply-adds (nvcc emits FMA)
-//    and of the device's sin/cos/sqrt, ~1e-16 relative per operation.
+//    formulas (per-element gathers, no atomics), so they can differ only by the
+//    rounding of contracted multiply-adds (nvcc emits FMA), of the device's
+//    sin/cos/sqrt and of a GPU's lanes splitting a neighbour row's sum in a
+//    fixed tree (kernels/row_policy.hpp), ~1e-16 relative per operation.
 //  - After 1000 steps, the energies (bond, vdW, kinetic, total) agree to a
 //    bound the test derives from the scene itself: a nonlinear many-body run
 //    amplifies any difference, the kinetic energy of a damped run most. On

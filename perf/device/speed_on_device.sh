@@ -1,23 +1,28 @@
 #!/usr/bin/env bash
-# On the GPU machine, from the repo root with the package in .devcarry
-# (scripts/package_for_device.sh): the speed targets on CUDA (perf/speed_targets.py,
-# both model presets) within CNTDEM_BUDGET seconds (default 520). Unpacks the
-# package unless run_on_device.sh already did on this machine. Everything lands
-# in $OUT/speed.tar.gz (and $OUT/speed/, for a glance).
+# On the GPU machine, from the repo root with a package made by scripts/package_for_device.sh:
+# the speed targets on CUDA (perf/speed_targets.py, both model presets) within CNTDEM_BUDGET
+# seconds (default 520). Everything lands in $OUT/<tag>.tar.gz (and $OUT/<tag>/, for a glance).
+#   CNTDEM_PACKAGE  the package's folder (default .devcarry); it is unpacked afresh each time,
+#                   so two packages (a baseline and a change) can be timed on one machine
+#   CNTDEM_SPEED_TAG  the output's name (default speed)
+#   CNTDEM_SPEED_ARGS more arguments for perf/speed_targets.py
 set -uo pipefail
-final=${OUT:-$PWD/device-out}; out=/tmp/speed; rm -rf "$out"; mkdir -p "$out" "$final"
+pkg=${CNTDEM_PACKAGE:-.devcarry}
+tag=${CNTDEM_SPEED_TAG:-speed}
+final=${OUT:-$PWD/device-out}; out=/tmp/$tag; rm -rf "$out"; mkdir -p "$out" "$final"
 w=/tmp/cntdem-device
-[ -f $w/manifest/source_dir ] || CNTDEM_DEVICE_STEPS=none bash .devcarry/run_on_device.sh > "$out/unpack.log" 2>&1
+CNTDEM_DEVICE_STEPS=none bash "$pkg/run_on_device.sh" > "$out/unpack.log" 2>&1 || { cat "$out/unpack.log"; exit 1; }
 bdir=$(cat $w/manifest/source_dir)/$(cat $w/manifest/build_dir)
 export LD_LIBRARY_PATH=$w/lib/always:$w/lib/extra
 export CNTDEM_BIN=$bdir/cntdem
-echo "package: $(cat $w/manifest/git)"
+echo "package: $(cat $w/manifest/git)" | tee "$out/package.txt"
 nvidia-smi -L > "$out/nvidia_smi.txt" 2>&1; cat "$out/nvidia_smi.txt"
 "$CNTDEM_BIN" backends > "$out/backends.txt" 2>&1
 t0=$(date +%s)
-python3 perf/speed_targets.py --backend cuda --budget "${CNTDEM_BUDGET:-520}" --out "$out/gpu" > "$out/speed.log" 2>&1
+# shellcheck disable=SC2086
+python3 perf/speed_targets.py --backend cuda --budget "${CNTDEM_BUDGET:-520}" --out "$out/gpu" ${CNTDEM_SPEED_ARGS:-} > "$out/speed.log" 2>&1
 echo "speed_targets rc $? ($(( $(date +%s) - t0 )) s)"
 cat "$out/gpu/speed_targets_cuda.md" 2>/dev/null | head -40
-tar -C /tmp -czf "$final/speed.tar.gz" speed
-mkdir -p "$final/speed" && cp "$out"/gpu/* "$out"/*.txt "$out/speed.log" "$final/speed/" 2>/dev/null
+tar -C /tmp -czf "$final/$tag.tar.gz" "$tag"
+mkdir -p "$final/$tag" && cp "$out"/gpu/* "$out"/*.txt "$out/speed.log" "$final/$tag/" 2>/dev/null
 ls -la "$final"

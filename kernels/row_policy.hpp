@@ -1,0 +1,63 @@
+#pragma once
+// How the pair kernels walk the neighbour list: one element's row per team thread, the row's
+// entries spread over `lanes` vector lanes.
+//
+// A thread per row is right on a CPU core, wrong on a GPU: the 32 threads of a warp then read 32
+// different rows (32 cache lines per load instead of one or two), and a small system has too few
+// rows to hide the latency of each thread's long serial loop (a 10^3 film filled 8 of 132 SMs).
+// With lanes per row, consecutive lanes read consecutive entries of one row, and a block holds
+// 128 lanes. On the host lanes = 1 and a team is one row, so every loop runs in row order and
+// gives the same bits as a plain loop over the row.
+#include "kokkos_compat.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+namespace cntdem {
+
+template <class ExecSpace>
+struct RowPolicy {
+  using policy_type = Kokkos::TeamPolicy<ExecSpace>;
+  using member = typename policy_type::member_type;
+  static constexpr bool on_host =
+      Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename ExecSpace::memory_space>::accessible;
+  static constexpr int kBlockLanes = 128;  // lanes per team on a GPU
+
+  int lanes = 1;          // vector lanes per row (a power of two, at most 32)
+  int rows_per_team = 1;  // team threads
+
+  // Lanes for rows of this mean length (entries per element): about six entries per lane, at
+  // least 4 lanes and at most 16 (a film's ~50 entries get 8, a bundle's ~290 get 16). The
+  // environment variable CNTDEM_ROW_LANES (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a
+  // new card; it changes the order of a row's sums on a GPU, never on the host.
+  static RowPolicy for_rows(const double mean_row_length) {
+    RowPolicy p;
+    if (on_host) return p;
+    int l = 4;
+    while (l < 16 && l * 6 < mean_row_length) l *= 2;
+    static const int forced = lanes_from_environment();
+    p.lanes = forced > 0 ? forced : l;
+    p.rows_per_team = kBlockLanes / l;
+    return p;
+  }
+
+  static int lanes_from_environment() {
+    const char* env = std::getenv("CNTDEM_ROW_LANES");
+    if (!env || !*env) return 0;
+    const std::string v(env);
+    if (v == "1" || v == "2" || v == "4" || v == "8" || v == "16" || v == "32") return std::stoi(v);
+    throw std::invalid_argument("environment variable CNTDEM_ROW_LANES = '" + v +
+                                "': allowed 1, 2, 4, 8, 16 or 32 (vector lanes per neighbour row on a GPU)");
+  }
+
+  policy_type make(const int rows) const {
+    const int teams = (rows + rows_per_team - 1) / rows_per_team;
+    return policy_type(teams > 0 ? teams : 1, rows_per_team, lanes);
+  }
+
+  // The row of this team thread (may be >= the row count in the last team).
+  KOKKOS_INLINE_FUNCTION static int row(const member& t) { return t.league_rank() * t.team_size() + t.team_rank(); }
+};
+
+}  // namespace cntdem
