@@ -76,11 +76,12 @@ KOKKOS_INLINE_FUNCTION bool multi_term_acts(const MultiTermGeometry& g, const do
   return (g.t > -2.0) & (g.t < 2.0) & (g.h2 < cutoff2);
 }
 
-// The energy E (eV) of an acting term and its gradients gd = dE/dd, gt = dE/dtau.
+// The energy E (eV) of an acting term and its gradients gd = dE/dd, gt = dE/dtau. Forced
+// inline: inside the lanes' reduction GCC otherwise calls it (measured: 3.5% slower film).
 template <class Law>
-KOKKOS_INLINE_FUNCTION void multi_term_energy(const Law& law, const MultiTermGeometry& g, const Vec3<double>& d,
-                                              const Vec3<double>& tau, const double inv_q, double& E, Vec3<double>& gd,
-                                              Vec3<double>& gt) {
+KOKKOS_FORCEINLINE_FUNCTION void multi_term_energy(const Law& law, const MultiTermGeometry& g, const Vec3<double>& d,
+                                                   const Vec3<double>& tau, const double inv_q, double& E,
+                                                   Vec3<double>& gd, Vec3<double>& gt) {
   double w, dw, V, gl;
   bspline3_weight(g.t, w, dw);
   law.pair(g.h2, V, gl);  // gl = -(dV/dh) / h
@@ -234,7 +235,7 @@ class VdwMulti {
           MultiRowSum sum;
           Kokkos::parallel_reduce(
               Kokkos::ThreadVectorRange(team, static_cast<int>(end - row)),
-              [&](const int q, MultiRowSum& acc) {
+              [&](const int q, MultiRowSum& acc) CNTDEM_INLINE_LAMBDA {
                 const MultiLineRecord& li = line(nb(row + q));
                 double dx = xk - li.x[0], dy = yk - li.x[1], dz = zk - li.x[2];  // d = x_k - x_i
                 if (wraps) box.minimum_image(dx, dy, dz);
@@ -266,7 +267,7 @@ class VdwMulti {
                 }
               },
               sum);
-          Kokkos::single(Kokkos::PerThread(team), [&]() {
+          Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
             // a tangent longer than the list's reach allows could hide a term beyond the row
             if (qk > max_q && end > row) overflow() = 1;
             f(k, 0) += sum.f.x;

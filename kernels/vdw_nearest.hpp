@@ -132,13 +132,13 @@ class VdwNearest {
             };
             for (NeighborOffset c0 = row; c0 < end; c0 += kChunk) {
               const int len = end - c0 < kChunk ? static_cast<int>(end - c0) : kChunk;
-              Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len), [&](const int q) {
+              Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len), [&](const int q) CNTDEM_INLINE_LAMBDA {
                 const int j = nb(entry(c0 + q));
                 double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
                 image.minimum_image(dx, dy, dz);
                 r2c(q) = dx * dx + dy * dy + dz * dz;
               });
-              Kokkos::single(Kokkos::PerThread(team), [&]() {
+              Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
                 for (int q = 0; q < len; ++q) {
                   const NeighborOffset k = entry(c0 + q);
                   const double r2 = r2c(q);
@@ -152,7 +152,7 @@ class VdwNearest {
                 }
               });
             }
-            Kokkos::single(Kokkos::PerThread(team), [&]() {
+            Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
               if (best_k >= 0) close_run();
             });
           };
@@ -160,7 +160,7 @@ class VdwNearest {
             walk(NoImage{});
           else
             walk(box);
-          Kokkos::single(Kokkos::PerThread(team), [&]() {
+          Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
             n_choice(i) = nc;
             own(i, 0) = fx;
             own(i, 1) = fy;
@@ -204,7 +204,7 @@ class VdwNearest {
           // the own sum first (0 + own is own, so on the host the order is own, then the row's)
           Kokkos::parallel_reduce(
               Kokkos::ThreadVectorRange(team, static_cast<int>(end - row)),
-              [&](const int q, Vec3<double>& acc) {
+              [&](const int q, Vec3<double>& acc) CNTDEM_INLINE_LAMBDA {
                 if (q == 0) acc += Vec3<double>(own(i, 0), own(i, 1), own(i, 2));
                 const NeighborOffset k = row + q;
                 if (mark(k)) {  // neighbour j chose i: minus the force h (x_i - x_j) it took
@@ -221,7 +221,7 @@ class VdwNearest {
                 }
               },
               sum);
-          Kokkos::single(Kokkos::PerThread(team), [&]() {
+          Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
             if (end == row) sum = Vec3<double>(own(i, 0), own(i, 1), own(i, 2));
             f(i, 0) += sum.x;
             f(i, 1) += sum.y;

@@ -119,7 +119,7 @@ class Session:
                     f.write(f"| {r['tag']} | {r['preset']} | failed: {r['error'][-200:]} |||||||||\n".replace("\n", " ").rstrip() + "\n")
                     continue
                 sh = ", ".join(f"{k} {v:.0%}" for k, v in sorted(r.get("kernel_share", {}).items(), key=lambda kv: -kv[1])[:3])
-                f.write(f"| {r['tag']} | {r['preset']} | {r['elements']} | {r['threads'] or ''} | {r['steps']} | "
+                f.write(f"| {r['tag']} | {r['preset']} | {r['elements']} | {(r['threads'] or '') if self.backend != 'cuda' else ''} | {r['steps']} | "
                         f"{r['dt_ps'] * 1e3:.2f} | {r['step_s']:.3e} | {r['element_steps_per_s']:.3e} | "
                         f"{r['wall_time_s']:.2f} | {'yes' if r['profiled'] else 'no'} | {sh} |\n")
 
@@ -151,7 +151,9 @@ def gpu_targets(s, q):
         s.run("film-1e3-profiled", "film", p, ["generator.elements=1000", f"stage[0].steps={200 if q else 2000}"],
               profile=True)
     for p in PRESETS:
-        timed = s.run(f"film-{big:.0e}", "film", p, [f"generator.elements={big}", "stage[0].steps=100"])
+        # 300 steps: the first list build (~0.2 s at 10^7 on an H100) is then under 2% of the loop,
+        # as in any production run
+        timed = s.run(f"film-{big:.0e}", "film", p, [f"generator.elements={big}", "stage[0].steps=300"])
         prof = s.run(f"film-{big:.0e}-profiled", "film", p, [f"generator.elements={big}", "stage[0].steps=30"],
                      profile=True)
         goal = 1e9 if p == "paper" else 6e8
@@ -159,7 +161,7 @@ def gpu_targets(s, q):
         s.target(f"film {big:.0e}, fraction of the copy bandwidth", p, bandwidth_fraction(s, timed, prof), 0.40, "",
                  True, "modelled bytes of the profiled run at the timed run's rate")
     for p in PRESETS:
-        r = s.run(f"agglomerate-{big:.0e}", "agglomerate", p, [f"generator.elements={big}", "stage[0].steps=100"])
+        r = s.run(f"agglomerate-{big:.0e}", "agglomerate", p, [f"generator.elements={big}", "stage[0].steps=300"])
         if p == "paper":
             s.target(f"agglomerate {big:.0e}, element-steps/s", p, r and r["element_steps_per_s"], 2e9, "/s", True)
         else:
