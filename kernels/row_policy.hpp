@@ -16,6 +16,17 @@
 
 namespace cntdem {
 
+// CNTDEM_ROW_LANES: 0 where unset, else the lanes it forces; any value but 1, 2, 4, 8, 16 or 32
+// is refused (the run command checks it before it writes anything).
+inline int row_lanes_from_environment() {
+  const char* env = std::getenv("CNTDEM_ROW_LANES");
+  if (!env || !*env) return 0;
+  const std::string v(env);
+  if (v == "1" || v == "2" || v == "4" || v == "8" || v == "16" || v == "32") return std::stoi(v);
+  throw std::invalid_argument("environment variable CNTDEM_ROW_LANES = '" + v +
+                              "': allowed 1, 2, 4, 8, 16 or 32 (vector lanes per neighbour row on a GPU), or unset");
+}
+
 template <class ExecSpace>
 struct RowPolicy {
   using policy_type = Kokkos::TeamPolicy<ExecSpace>;
@@ -27,7 +38,7 @@ struct RowPolicy {
   int lanes = 1;          // vector lanes per row (a power of two, at most 32)
   int rows_per_team = 1;  // team threads
 
-  // Lanes for rows of this mean length (entries per element): about six entries per lane, at
+  // Lanes for rows of this mean length (entries per element): about eight entries per lane, at
   // least 4 lanes and at most 16 (a film's ~50 entries get 8, a bundle's ~290 get 16). The
   // environment variable CNTDEM_ROW_LANES (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a
   // new card; it changes the order of a row's sums on a GPU, never on the host.
@@ -35,20 +46,11 @@ struct RowPolicy {
     RowPolicy p;
     if (on_host) return p;
     int l = 4;
-    while (l < 16 && l * 6 < mean_row_length) l *= 2;
-    static const int forced = lanes_from_environment();
+    while (l < 16 && l * 8 < mean_row_length) l *= 2;
+    static const int forced = row_lanes_from_environment();
     p.lanes = forced > 0 ? forced : l;
-    p.rows_per_team = kBlockLanes / l;
+    p.rows_per_team = kBlockLanes / p.lanes;
     return p;
-  }
-
-  static int lanes_from_environment() {
-    const char* env = std::getenv("CNTDEM_ROW_LANES");
-    if (!env || !*env) return 0;
-    const std::string v(env);
-    if (v == "1" || v == "2" || v == "4" || v == "8" || v == "16" || v == "32") return std::stoi(v);
-    throw std::invalid_argument("environment variable CNTDEM_ROW_LANES = '" + v +
-                                "': allowed 1, 2, 4, 8, 16 or 32 (vector lanes per neighbour row on a GPU)");
   }
 
   policy_type make(const int rows) const {

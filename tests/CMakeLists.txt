@@ -49,6 +49,10 @@ add_test(NAME cli_rejects_bad_scene COMMAND cntdem run ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(cli_rejects_bad_scene PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_rejects_unknown_backend COMMAND cntdem run --backend hip)
 set_tests_properties(cli_rejects_unknown_backend PROPERTIES WILL_FAIL TRUE)
+# a bad GPU tuning variable is named, with what it allows, before the run writes anything
+add_test(NAME cli_rejects_bad_row_lanes COMMAND cntdem run --out ${CMAKE_BINARY_DIR}/cli_bad_lanes)
+set_tests_properties(cli_rejects_bad_row_lanes PROPERTIES ENVIRONMENT "CNTDEM_ROW_LANES=7"
+                     PASS_REGULAR_EXPRESSION "CNTDEM_ROW_LANES = '7': allowed 1, 2, 4, 8, 16 or 32")
 add_test(NAME cli_generate_with_set_override
          COMMAND cntdem generate ${CMAKE_SOURCE_DIR}/configs/bundle.toml --set generator.elements=1200 --set generator.seed=3)
 set_tests_properties(cli_generate_with_set_override PROPERTIES

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "row_policy.hpp"
 #include "run/backends.hpp"
 #include "run/subprocess.hpp"
 
@@ -28,6 +29,7 @@ std::vector<std::string> available_backends() {
 }
 
 std::string resolve_backend(const std::string& requested) {
+  row_lanes_from_environment();  // a bad tuning variable is refused before anything runs
   const auto all = available_backends();
   if (requested == "default" || requested.empty()) {
     // a CPU run by default; the GPU is chosen explicitly
