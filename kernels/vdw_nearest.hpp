@@ -230,9 +230,6 @@ class VdwNearest {
         });
   }
 
-  // Nothing can overflow: every choice's factor is recomputed where it is needed.
-  void check_overflow() const {}
-
   double energy() const {
     double e = 0;
     auto en = energy_;

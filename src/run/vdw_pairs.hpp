@@ -34,7 +34,8 @@ class VdwPairs {
   virtual ~VdwPairs() = default;
   virtual void compute(const SystemState<ExecSpace>& s, const NeighborList<ExecSpace>& nl, KernelTimers& timers) = 0;
   virtual double energy() const = 0;
-  virtual void check() const = 0;
+  // Refuses a state the rule cannot represent (multi: a tangent beyond the list's reach).
+  virtual void check() const {}
   // The stress (kernels/virial.hpp): keep what the virial needs from now on; the virial of the last compute.
   virtual void enable_virial(int) {}
   virtual Tensor3 virial(const SystemState<ExecSpace>& s, const NeighborList<ExecSpace>& nl) const = 0;
@@ -51,7 +52,6 @@ class VdwNearestPairs final : public VdwPairs<ExecSpace> {
     timers.time("vdw::nearest_gather", [&] { rule_.gather(s, nl); });
   }
   double energy() const override { return rule_.energy(); }
-  void check() const override { rule_.check_overflow(); }
   void enable_virial(int n) override { rule_.enable_virial(n); }
   Tensor3 virial(const SystemState<ExecSpace>&, const NeighborList<ExecSpace>&) const override {
     return rule_.virial();
