@@ -15,7 +15,7 @@
 namespace cntdem {
 
 template <class ExecSpace, bool kDamped>
-KOKKOS_INLINE_FUNCTION void kick(const int i, const double h, const SystemState<ExecSpace>& s, const Damping& d) {
+KOKKOS_FORCEINLINE_FUNCTION void kick(const int i, const double h, const SystemState<ExecSpace>& s, const Damping& d) {
   const int m = s.dof_mask(i);
   const double am = h * kAccel / s.mass(i), ai = h * kAccel / s.inertia(i);
   for (int c = 0; c < 3; ++c) {
@@ -30,8 +30,9 @@ KOKKOS_INLINE_FUNCTION void kick(const int i, const double h, const SystemState<
   }
 }
 
+// (forced inline, like kick: GCC otherwise calls drift per element)
 template <class ExecSpace>
-KOKKOS_INLINE_FUNCTION void drift(const int i, const double dt, const SystemState<ExecSpace>& s) {
+KOKKOS_FORCEINLINE_FUNCTION void drift(const int i, const double dt, const SystemState<ExecSpace>& s) {
   for (int c = 0; c < 3; ++c) s.x(i, c) += dt * s.v(i, c);
   const Quat<double> dq = quat_from_rotation_vector(Vec3<double>{s.omega(i, 0), s.omega(i, 1), s.omega(i, 2)} * dt);
   const Quat<double> qn = normalized(dq * Quat<double>{s.q(i, 0), s.q(i, 1), s.q(i, 2), s.q(i, 3)});

@@ -38,9 +38,11 @@ struct ParallelBondIncremental {
   // the memory itself each step (a float rounding there, of ~1e-7 relative,
   // would compound as (1 + 1e-7)^steps); only the increments -- stiffness times
   // the relative motion at the contact -- are formed in T and added in double.
+  // Forced inline: GCC otherwise calls it per bond with the memory passed through the stack
+  // (measured on the ring: the call was a sixth of the step).
   template <class T = double>
-  KOKKOS_INLINE_FUNCTION static BondMemory update(const BondMemory& old, const BondKinematics& k,
-                                                  const BondStiffness& s, double dt) {
+  KOKKOS_FORCEINLINE_FUNCTION static BondMemory update(const BondMemory& old, const BondKinematics& k,
+                                                       const BondStiffness& s, double dt) {
     BondMemory m = old;
     const Vec3<double> d = k.xj - k.xi;
     const double len = norm(d);
