@@ -28,12 +28,14 @@ struct VdwEq1T {
   T V_sw = 0, dV_sw = 0, d2V_sw = 0;  // Eq. (1) and its derivatives at D_switch (d2V_sw: for reference)
 
   // Eq. (1) and dV/dD for D > 0.
+  // One division and one square root (not three and one): the pair loops evaluate it per pair.
   KOKKOS_INLINE_FUNCTION void eq1(T D, T& V, T& dV) const {
-    const T d35 = T(1.0) / (D * D * D * math::sqrt(D));  // D^-3.5
-    const T d6 = D * D * D * D * D * D;
-    const T d95 = d35 / d6;  // D^-9.5
+    const T u = T(1.0) / D;
+    const T u3 = u * u * u;
+    const T d35 = u3 * math::sqrt(u);  // D^-3.5
+    const T d95 = d35 * (u3 * u3);     // D^-9.5
     V = four_eps * (A * d95 - B * d35);
-    dV = four_eps * (T(-9.5) * A * d95 + T(3.5) * B * d35) / D;
+    dV = four_eps * (T(-9.5) * A * d95 + T(3.5) * B * d35) * u;
   }
   KOKKOS_INLINE_FUNCTION T eq1_second_derivative(T D) const {
     const T d35 = T(1.0) / (D * D * D * math::sqrt(D));
