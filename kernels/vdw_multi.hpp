@@ -38,8 +38,9 @@
 
 namespace cntdem {
 
-// Cubic B-spline on [-2, 2]: C2, w(0) = 2/3, sum over integer shifts = 1.
-KOKKOS_INLINE_FUNCTION void bspline3_weight(const double t, double& w, double& dw) {
+// Cubic B-spline on [-2, 2]: C2, w(0) = 2/3, sum over integer shifts = 1. Forced inline: GCC
+// called it per term.
+KOKKOS_FORCEINLINE_FUNCTION void bspline3_weight(const double t, double& w, double& dw) {
   const double a = t < 0 ? -t : t;
   if (a < 1.0) {
     w = 2.0 / 3.0 - t * t + 0.5 * a * a * a;
