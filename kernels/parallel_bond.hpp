@@ -59,7 +59,8 @@ struct ParallelBondIncremental {
       m.bend_moment = rotate_between(m.bend_moment, tilt, c_tilt);
     }
     const double spin = 0.5 * dot(k.wi + k.wj, n) * dt;
-    const double cs = math::cos(spin), ss = math::sin(spin);
+    double ss, cs;
+    sin_cos(spin, ss, cs);
     m.shear_force = rotate_about(m.shear_force, n, cs, ss);
     m.bend_moment = rotate_about(m.bend_moment, n, cs, ss);
     // Keep them exactly in the plane (round-off would otherwise accumulate).
