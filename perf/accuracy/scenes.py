@@ -202,7 +202,7 @@ def film(elements, time_ps):
     sc = _base("film", ["bonds", "vdw", "local_damping"])
     sc["generator"] = {"type": "film", "elements": int(elements), "seed": 1, "preset": "paper-mwcnt",
                        "tube_elements": 50, "layers": 4, "coverage": 0.25}
-    sc["vdw"] = {"skin": "10 A"}
+    sc["vdw"] = {"skin": "4 A"}  # as configs/film.toml: a relaxing film barely moves
     sc["damping"] = {"local_alpha": 0.7}
     sc["stage"] = [{"name": "relax", "_time_ps": time_ps}]
     sc["output"]["checkpoint"] = False

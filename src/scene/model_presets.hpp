@@ -3,7 +3,7 @@
 // by its own key. "recommended" is what a scene file gets without a [model]
 // table: the point of the accuracy study's Pareto fronts (docs/validation.md "Accuracy and
 // cost", perf/results/accuracy/) that is never worse than the paper's model, is cheaper per
-// ring (0.82x) and costs 1.4x per simulated ps on a film, where it alone gets the cohesion of
+// ring (0.79x) and costs 1.7x per simulated ps on a film, where it alone gets the cohesion of
 // crossing tubes right (0.08% against 7-13%). "paper" is the paper's model, the documented
 // baseline that configs/ring.toml and the reproduction tests state.
 #include <string>
