@@ -117,12 +117,13 @@ KOKKOS_INLINE_FUNCTION void sin_cos(const T h, T& s, T& c) {
 // Quaternion of the rotation by the rotation vector phi (axis * angle); exact for any angle.
 template <class T>
 KOKKOS_INLINE_FUNCTION Quat<T> quat_from_rotation_vector(const Vec3<T>& phi) {
-  const T h2 = T(0.25) * dot(phi, phi);  // the half angle, squared
-  if (h2 <= T(kSmallAngle2)) {           // no square root, no division: sin(h) / angle = sinc(h) / 2
+  const T a2 = dot(phi, phi);
+  const T h2 = T(0.25) * a2;    // the half angle, squared
+  if (h2 <= T(kSmallAngle2)) {  // no square root, no division: sin(h) / angle = sinc(h) / 2
     const T s = T(0.5) * sinc_series(h2);
     return {cos_series(h2), phi.x * s, phi.y * s, phi.z * s};
   }
-  const T angle = math::sqrt(T(4) * h2);
+  const T angle = math::sqrt(a2);
   const T s = math::sin(T(0.5) * angle) / angle;
   return {math::cos(T(0.5) * angle), phi.x * s, phi.y * s, phi.z * s};
 }
