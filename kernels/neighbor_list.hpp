@@ -159,10 +159,6 @@ class NeighborList {
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
   long builds() const { return builds_; }
   long pairs() const { return total_; }
-  // entries per element (the pair kernels size their lanes by it, kernels/row_policy.hpp)
-  double mean_row_length() const {
-    return row_count_.extent(0) > 0 ? static_cast<double>(total_) / row_count_.extent(0) : 0.0;
-  }
   // The rows that need no minimum image (see ImageFreeRegion); empty where an edge is short.
   ImageFreeRegion image_free_region(const S& s) const {
     ImageFreeRegion r;

@@ -2,12 +2,13 @@
 // How the pair kernels walk the neighbour list: one element's row per team thread, the row's
 // entries spread over `lanes` vector lanes.
 //
-// A thread per row is right on a CPU core, wrong on a GPU: the 32 threads of a warp then read 32
-// different rows (32 cache lines per load instead of one or two), and a small system has too few
-// rows to hide the latency of each thread's long serial loop (a 10^3 film filled 8 of 132 SMs).
+// A thread per row is right on a CPU core. On a GPU it is wrong for a small system: the 32 threads
+// of a warp then read 32 different rows (32 cache lines per load instead of one or two), and too
+// few rows hide the latency of each thread's long serial loop (a 10^3 film filled 8 of 132 SMs).
 // With lanes per row, consecutive lanes read consecutive entries of one row, and a block holds
-// 128 lanes. On the host lanes = 1 and a team is one row, so every loop runs in row order and
-// gives the same bits as a plain loop over the row.
+// 128 lanes. A large system fills the card with rows alone, and there lanes that wait (the
+// nearest rule's walk is serial) cost more than the reads they coalesce: for_rows() picks. On the host lanes = 1 and a
+// team is one row, so every loop runs in row order and gives the same bits as a plain loop over the row.
 #include "kokkos_compat.hpp"
 
 #include <cstdlib>
@@ -38,21 +39,26 @@ struct RowPolicy {
   int lanes = 1;          // vector lanes per row (a power of two, at most 32)
   int rows_per_team = 1;  // team threads
 
-  // Lanes for rows of this mean length (entries per element): about eight entries per lane, at
-  // least 4 lanes and at most 16 (a film's ~50 entries get 8, a bundle's ~290 get 16). The
-  // environment variable CNTDEM_ROW_LANES (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a
-  // new card; it changes the order of a row's sums on a GPU, never on the host.
-  static RowPolicy for_rows(const double mean_row_length) {
+  // Lanes for this many rows: enough threads to fill a large card (about kFillThreads), so a
+  // small system spreads each row over up to 32 lanes and a large one walks its rows with few:
+  // at 10^6 rows or more the card is full anyway and idle lanes only cost (the sweep
+  // perf/row_lanes.py on an H200: 32 lanes best at 10^3 rows, 4 at 10^6; at 10^7 2 for the
+  // nearest rule, 4 for the multi rule). min_lanes: the kernel's own floor (the multi rule's
+  // record reads coalesce only over 4 lanes or more). The environment variable CNTDEM_ROW_LANES
+  // (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a new card; it changes the order of a
+  // row's sums on a GPU, never on the host.
+  static constexpr double kFillThreads = 4.0e6;
+  static RowPolicy for_rows(const int rows, const int min_lanes = 1) {
     RowPolicy p;
     if (on_host) return p;
-    int l = 4;
-    while (l < 16 && l * 8 < mean_row_length) l *= 2;
+    int l = 1;
+    while (l < 32 && (l * 2) * static_cast<double>(rows) <= kFillThreads) l *= 2;
+    if (l < min_lanes) l = min_lanes;
     static const int forced = row_lanes_from_environment();
     p.lanes = forced > 0 ? forced : l;
     p.rows_per_team = kBlockLanes / p.lanes;
     return p;
   }
-
   policy_type make(const int rows) const {
     const int teams = (rows + rows_per_team - 1) / rows_per_team;
     return policy_type(teams > 0 ? teams : 1, rows_per_team, lanes);

@@ -222,8 +222,7 @@ class VdwMulti {
     const int n = s.n;
     using Rows = RowPolicy<ExecSpace>;
     Kokkos::parallel_for(
-        "cntdem::vdw::multi_pairs", Rows::for_rows(nl.mean_row_length()).make(n),
-        KOKKOS_LAMBDA(const typename Rows::member& team) {
+        "cntdem::vdw::multi_pairs", Rows::for_rows(n, 4).make(n), KOKKOS_LAMBDA(const typename Rows::member& team) {
           const int k = Rows::row(team);
           if (k >= n) return;
           const MultiLineRecord lk = line(k);

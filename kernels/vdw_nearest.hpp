@@ -43,8 +43,9 @@ class VdwNearest {
   using policy = Kokkos::RangePolicy<ExecSpace>;
   using Rows = RowPolicy<ExecSpace>;
   using member = typename Rows::member;
-  // pass 1 reads a row in chunks: the lanes compute the chunk's distances, then one lane walks
-  // them in row order (the choice is a scan along the row's runs)
+  // with several lanes, pass 1 reads a row in chunks: the lanes compute the chunk's distances,
+  // then one lane walks them in row order (the choice is a scan along the row's runs); with one
+  // lane it walks the row directly
   static constexpr int kChunk = 64;
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
 
@@ -83,14 +84,18 @@ class VdwNearest {
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
-    const Rows rows = Rows::for_rows(nl.mean_row_length());
+    const Rows rows = Rows::for_rows(n);
+    // With one lane on a GPU (a large system) the thread walks its row directly: a chunk in
+    // scratch would only cost shared memory. With more lanes they fill a chunk of distances for
+    // the walking lane. A CPU core keeps the chunks: its distance loop runs ahead of the walk's
+    // branches (the direct walk measured 4% slower on the film), and both give the same bits.
+    const bool direct = rows.lanes == 1 && !Rows::on_host;
+    auto team_policy = rows.make(n);
+    if (!direct) team_policy = team_policy.set_scratch_size(0, Kokkos::PerThread(ChunkView::shmem_size(kChunk)));
     Kokkos::parallel_for(
-        "cntdem::vdw::nearest_choose",
-        rows.make(n).set_scratch_size(0, Kokkos::PerThread(ChunkView::shmem_size(kChunk))),
-        KOKKOS_LAMBDA(const member& team) {
+        "cntdem::vdw::nearest_choose", team_policy, KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
           if (i >= n) return;
-          ChunkView r2c(team.thread_scratch(0), kChunk);
           const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
           // the walk's state: only the walking lane changes it
           int nc = 0;
@@ -130,27 +135,35 @@ class VdwNearest {
               ++nc;
               best_k = -1;
             };
-            for (NeighborOffset c0 = row; c0 < end; c0 += kChunk) {
-              const int len = end - c0 < kChunk ? static_cast<int>(end - c0) : kChunk;
-              Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len), [&](const int q) CNTDEM_INLINE_LAMBDA {
-                const int j = nb(entry(c0 + q));
-                double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
-                image.minimum_image(dx, dy, dz);
-                r2c(q) = dx * dx + dy * dy + dz * dz;
-              });
-              Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
-                for (int q = 0; q < len; ++q) {
-                  const NeighborOffset k = entry(c0 + q);
-                  const double r2 = r2c(q);
-                  const bool in_range = r2 < law.cutoff2;
-                  // a run: consecutive elements along one fragment, all in range; it ends before k otherwise
-                  if (best_k >= 0 && !(in_range && NeighborPairInfo::continues_run(info(k)))) close_run();
-                  if (in_range && (best_k < 0 || r2 < best_r2)) {
-                    best_k = k;
-                    best_r2 = r2;
-                  }
-                }
-              });
+            // the walk's step at entry k, in row order
+            auto visit = [&](const NeighborOffset k, const double r2) CNTDEM_INLINE_LAMBDA {
+              const bool in_range = r2 < law.cutoff2;
+              // a run: consecutive elements along one fragment, all in range; it ends before k otherwise
+              if (best_k >= 0 && !(in_range && NeighborPairInfo::continues_run(info(k)))) close_run();
+              if (in_range && (best_k < 0 || r2 < best_r2)) {
+                best_k = k;
+                best_r2 = r2;
+              }
+            };
+            // d = x_j - x_i, the same operations in both ways, so the same bits
+            auto distance2 = [&](const NeighborOffset k) CNTDEM_INLINE_LAMBDA {
+              const int j = nb(k);
+              double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+              image.minimum_image(dx, dy, dz);
+              return dx * dx + dy * dy + dz * dz;
+            };
+            if (direct) {
+              for (NeighborOffset t = row; t < end; ++t) visit(entry(t), distance2(entry(t)));
+            } else {
+              ChunkView r2c(team.thread_scratch(0), kChunk);
+              for (NeighborOffset c0 = row; c0 < end; c0 += kChunk) {
+                const int len = end - c0 < kChunk ? static_cast<int>(end - c0) : kChunk;
+                Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len),
+                                     [&](const int q) CNTDEM_INLINE_LAMBDA { r2c(q) = distance2(entry(c0 + q)); });
+                Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
+                  for (int q = 0; q < len; ++q) visit(entry(c0 + q), r2c(q));
+                });
+              }
             }
             Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
               if (best_k >= 0) close_run();
@@ -192,7 +205,7 @@ class VdwNearest {
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
-    const Rows rows = Rows::for_rows(nl.mean_row_length());
+    const Rows rows = Rows::for_rows(n);
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_gather", rows.make(n), KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
