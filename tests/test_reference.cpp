@@ -163,7 +163,11 @@ TEST(BackendParity, OpenMPEqualsSerialBitwiseAfter200Steps) {
 //    same formulas in the same order (per-element gathers, no atomics), so
 //    they differ only by the rounding of contracted multiply-adds (nvcc emits
 //    FMA) and of the device's sqrt/sin/cos, ~1e-16 per operation (an H100
-//    differed from Serial by 3e-15 in test_backend_parity).
+//    differed from Serial by 3e-15 in test_backend_parity). The total bond
+//    formulation on a device: 1e-11. Its forces come from the total rotation
+//    and stretch since the bond was made, differences of terms far larger than
+//    the net force at step 0, so FMA's different rounding of each term shows
+//    up amplified: an H200 parted from the file by 1.02e-12 (10x margin).
 //  - double laws, step 200: 200 x shadow + 1e-12. The run amplifies any
 //    difference; the test measures by how much on Serial with "shadow" runs
 //    whose initial velocities or spins differ by one part in 1e15 (a
@@ -205,16 +209,17 @@ std::string model_stage(bool fire) {
 }
 
 struct Model {
-  const char* name;    // its file: tests/reference/model_<name>.json
-  bool fire;           // a FIRE stage instead of dynamics
-  bool mixed;          // float force laws
-  const char* tables;  // the model's tables, after the stage
+  const char* name;             // its file: tests/reference/model_<name>.json
+  bool fire;                    // a FIRE stage instead of dynamics
+  bool mixed;                   // float force laws
+  const char* tables;           // the model's tables, after the stage
+  double device_step0 = 1e-12;  // the step-0 tolerance on a device (double laws; see above)
 };
 
 const Model kPaperModel{"paper", false, false, "[model]\npreset = \"paper\"\n"};
 const Model kRecommendedModel{"recommended", false, false, "[model]\npreset = \"recommended\"\n"};
 const Model kTotalBondsModel{"total_bonds", false, false,
-                             "[model]\npreset = \"paper\"\n[bonds]\nformulation = \"total\"\n"};
+                             "[model]\npreset = \"paper\"\n[bonds]\nformulation = \"total\"\n", 1e-11};
 const Model kVelocityVerletModel{"velocity_verlet", false, false,
                                  "[model]\npreset = \"paper\"\n[time]\nintegrator = \"velocity_verlet\"\n"};
 const Model kFireModel{"fire", true, false, "[model]\npreset = \"paper\"\n"};
@@ -304,7 +309,7 @@ void check_model(const Model& m) {
 
   const double shadow = shadow_difference(m);
   ASSERT_LT(kModelSteps * shadow, 1e-6) << "the run amplifies round-off too much to be compared";
-  double tol0 = 1e-12, tol1 = kModelSteps * shadow + 1e-12;
+  double tol0 = on_host<E>() ? 1e-12 : m.device_step0, tol1 = kModelSteps * shadow + 1e-12;
   if (m.mixed && !on_host<E>()) tol0 = tol1 = 2 * 8 * kGamma;
   const double d0 = snapshot_difference(ref[0], got[0]), d1 = snapshot_difference(ref[1], got[1]);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
