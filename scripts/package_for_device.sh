@@ -22,11 +22,13 @@ trap 'rm -rf "$stage"' EXIT
 tree=$stage/tree
 mkdir -p "$tree" "$stage/lib/always" "$stage/lib/fallback" "$stage/manifest"
 
-# the source files the tests and the program read at run time
-for d in configs tools tests/data tests/reference; do
-  mkdir -p "$tree/$(dirname "$d")"
-  cp -a "$src/$d" "$tree/$d"
-done
+# the source tree as committed (about 4 MB): the scenes, tables and references the program and
+# the tests read, and the scripts the command-line and perf tests run
+if git -C "$src" rev-parse --git-dir > /dev/null 2>&1; then
+  (cd "$src" && git ls-files -z | xargs -0 cp --parents -a -t "$tree") || { echo "package: cannot copy the source files" >&2; exit 1; }
+else
+  for d in configs tools tests perf scripts; do cp -a "$src/$d" "$tree/$d"; done
+fi
 # binaries (stripped) and the ctest files, at the same place under the build dir
 rel=${bdir#"$src"/}
 [ "$rel" != "$bdir" ] || { echo "package: the build folder $bdir must lie inside the source $src" >&2; exit 1; }

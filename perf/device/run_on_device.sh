@@ -54,8 +54,15 @@ cat "$out/nvidia_smi.txt"
 tests_rc=skipped; parity_rc=skipped; bw_rc=skipped; ring_rc=skipped
 if [[ " $steps " == *" tests "* ]]; then
   t0=$(date +%s)
+  # a GPU machine may lack matplotlib (set-up installs it on a workstation): then the test of
+  # the pictures cannot pass here, and is left out, said in the log
+  exclude=()
+  if ! python3 -c "import matplotlib" 2> /dev/null; then
+    exclude=(-E cli_run_writes_pictures)
+    echo "note: python3 has no matplotlib here: cli_run_writes_pictures is left out" | tee "$out/test_suite_note.txt"
+  fi
   # passive waits: the command-line tests' runs take every core, beside other jobs
-  (cd "$bdir" && OMP_WAIT_POLICY=passive ctest --output-on-failure -j"${CNTDEM_CTEST_JOBS:-8}" --timeout "${CNTDEM_TEST_TIMEOUT:-600}") > "$out/test_suite.log" 2>&1
+  (cd "$bdir" && OMP_WAIT_POLICY=passive ctest --output-on-failure -j"${CNTDEM_CTEST_JOBS:-8}" --timeout "${CNTDEM_TEST_TIMEOUT:-600}" "${exclude[@]}") > "$out/test_suite.log" 2>&1
   tests_rc=$?
   tests_s=$(( $(date +%s) - t0 ))
   tail -n 25 "$out/test_suite.log"
