@@ -54,12 +54,14 @@ cat "$out/nvidia_smi.txt"
 tests_rc=skipped; parity_rc=skipped; bw_rc=skipped; ring_rc=skipped
 if [[ " $steps " == *" tests "* ]]; then
   t0=$(date +%s)
-  # a GPU machine may lack matplotlib (set-up installs it on a workstation): then the test of
-  # the pictures cannot pass here, and is left out, said in the log
+  # a GPU machine may lack the picture step's python modules (set-up installs them on a
+  # workstation): then the two tests that check the pictures cannot pass here, and are left out,
+  # said in the log
   exclude=()
-  if ! python3 -c "import matplotlib" 2> /dev/null; then
-    exclude=(-E cli_run_writes_pictures)
-    echo "note: python3 has no matplotlib here: cli_run_writes_pictures is left out" | tee "$out/test_suite_note.txt"
+  if ! python3 -c "import matplotlib, h5py" 2> /dev/null; then
+    exclude=(-E "cli_run_writes_pictures|cli_safety")
+    echo "note: python3 has no matplotlib or h5py here: cli_run_writes_pictures and cli_safety are left out" |
+      tee "$out/test_suite_note.txt"
   fi
   # passive waits: the command-line tests' runs take every core, beside other jobs
   (cd "$bdir" && OMP_WAIT_POLICY=passive ctest --output-on-failure -j"${CNTDEM_CTEST_JOBS:-8}" --timeout "${CNTDEM_TEST_TIMEOUT:-600}" "${exclude[@]}") > "$out/test_suite.log" 2>&1
