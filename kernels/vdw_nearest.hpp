@@ -84,9 +84,10 @@ class VdwNearest {
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
-    const Rows rows = Rows::for_rows(n);
-    // With one lane on a GPU (a large system) the thread walks its row directly: a chunk in
-    // scratch would only cost shared memory. With more lanes they fill a chunk of distances for
+    const Rows rows = Rows::for_rows(n, 2);
+    // With one lane on a GPU (only where CNTDEM_ROW_LANES=1 forces it: the sweep measured 2
+    // lanes best at 10^7, 1 lane ran out of shared memory before this) the thread walks its row
+    // directly: a chunk in scratch would only cost shared memory. With more lanes they fill a chunk of distances for
     // the walking lane. A CPU core keeps the chunks: its distance loop runs ahead of the walk's
     // branches (the direct walk measured 4% slower on the film), and both give the same bits.
     const bool direct = rows.lanes == 1 && !Rows::on_host;
@@ -205,7 +206,7 @@ class VdwNearest {
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
-    const Rows rows = Rows::for_rows(n);
+    const Rows rows = Rows::for_rows(n, 2);
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_gather", rows.make(n), KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
