@@ -93,6 +93,13 @@ inline void check_box_for_list_radius(const PeriodicBox& box, double list_radius
                                   std::to_string(2.0 * list_radius) + " A so that each pair has one minimum image");
 }
 
+// What the row walk reads of a candidate, copied in cell order at each build: the walk over a
+// cell's candidates then reads one contiguous run instead of four scattered arrays.
+struct CellCandidate {
+  double x[3];
+  int tube, index, id;
+};
+
 template <class ExecSpace>
 class NeighborList {
  public:
@@ -105,6 +112,7 @@ class NeighborList {
         x_build_("cntdem::nlist::x_at_build", s.n),
         cell_of_("cntdem::nlist::cell_of", s.n),
         sorted_("cntdem::nlist::sorted", s.n),
+        candidate_("cntdem::nlist::cell_candidates", s.n),
         offsets_("cntdem::nlist::offsets", s.n + 1),
         row_count_("cntdem::nlist::row_count", s.n) {}
 
@@ -177,7 +185,7 @@ class NeighborList {
   int cells(int axis) const { return ncell_[axis]; }
   // bytes of device memory the list holds (cells, rows, build positions)
   std::size_t memory_bytes() const {
-    return x_build_.span() * sizeof(double) +
+    return x_build_.span() * sizeof(double) + candidate_.span() * sizeof(CellCandidate) +
            (cell_of_.span() + sorted_.span() + cell_start_.span() + cell_fill_.span() + row_count_.span() +
             neighbors_.span() + pair_info_.span()) *
                sizeof(int) +
@@ -266,6 +274,17 @@ class NeighborList {
           const int c = cell_of(i);
           sorted(start(c) + Kokkos::atomic_fetch_add(&fill(c), 1)) = i;
         });
+    auto candidate = candidate_;
+    auto tube = s.tube, index = s.index;
+    Kokkos::parallel_for(
+        "cntdem::nlist::cell_candidates", policy(0, n), KOKKOS_LAMBDA(const int k) {
+          const int j = sorted(k);
+          CellCandidate& r = candidate(k);
+          for (int d = 0; d < 3; ++d) r.x[d] = x(j, d);
+          r.tube = tube(j);
+          r.index = index(j);
+          r.id = j;
+        });
   }
 
   // The neighbour cells of cell c along one axis of n cells: `count` cells
@@ -286,7 +305,8 @@ class NeighborList {
   template <class Visit>
   struct RowWalker {
     typename S::Vec x;
-    Kokkos::View<int*, mem> tube, index, tube_loop, cell_of, start, sorted;
+    Kokkos::View<int*, mem> tube, index, tube_loop, cell_of, start;
+    Kokkos::View<CellCandidate*, mem> candidate;
     int n0, n1, n2, excl;
     double rc2;
     BoxImage box;
@@ -294,7 +314,7 @@ class NeighborList {
       const int c = cell_of(i);
       const int c0 = c / (n1 * n2), c1 = (c / n2) % n1, c2 = c % n2;
       const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
-      const int ti = tube(i), pi = index(i);
+      const int ti = tube(i), pi = index(i), loop_i = tube_loop(i);
       int f0, k0, f1, k1, f2, k2;
       cell_span(c0, n0, box.periodic[0], f0, k0);
       cell_span(c1, n1, box.periodic[1], f1, k1);
@@ -306,10 +326,11 @@ class NeighborList {
           for (int kd = 0; kd < k2; ++kd) {
             const int cc = (a * n1 + b) * n2 + fold_cell(f2 + kd, n2);
             for (int k = start(cc); k < start(cc + 1); ++k) {
-              const int j = sorted(k);
+              const CellCandidate& cj = candidate(k);
+              const int j = cj.id;
               if (j == i) continue;
-              if (tube(j) == ti && chain_distance(index(j), pi, tube_loop(i)) < excl) continue;
-              double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+              if (cj.tube == ti && chain_distance(cj.index, pi, loop_i) < excl) continue;
+              double dx = cj.x[0] - xi, dy = cj.x[1] - yi, dz = cj.x[2] - zi;
               box.minimum_image(dx, dy, dz);
               if (dx * dx + dy * dy + dz * dz < rc2) visit(j);
             }
@@ -357,7 +378,7 @@ class NeighborList {
             s.tube_loop,
             cell_of_,
             cell_start_,
-            sorted_,
+            candidate_,
             ncell_[0],
             ncell_[1],
             ncell_[2],
@@ -455,6 +476,7 @@ class NeighborList {
   double length_build_[3] = {0, 0, 0};
   typename S::Vec x_build_;
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;
+  Kokkos::View<CellCandidate*, mem> candidate_;  // per cell-order slot, the candidate's copy
   Kokkos::View<NeighborOffset*, mem> offsets_;
   Kokkos::View<int*, mem> row_count_, neighbors_, pair_info_;
   int ncell_[3] = {1, 1, 1};
