@@ -52,13 +52,16 @@ struct RowPolicy {
   static RowPolicy for_rows(const int rows, const int min_lanes = 1) {
     RowPolicy p;
     if (on_host) return p;
-    int l = 1;
-    while (l < 32 && (l * 2) * static_cast<double>(rows) <= kFillThreads) l *= 2;
-    if (l < min_lanes) l = min_lanes;
     static const int forced = row_lanes_from_environment();
-    p.lanes = forced > 0 ? forced : l;
+    p.lanes = forced > 0 ? forced : gpu_lanes(rows, min_lanes);
     p.rows_per_team = kBlockLanes / p.lanes;
     return p;
+  }
+  // The lanes a GPU gets for this many rows (a power of two from min_lanes to 32).
+  static int gpu_lanes(const int rows, const int min_lanes) {
+    int l = 1;
+    while (l < 32 && (l * 2) * static_cast<double>(rows) <= kFillThreads) l *= 2;
+    return l < min_lanes ? min_lanes : l;
   }
   policy_type make(const int rows) const {
     const int teams = (rows + rows_per_team - 1) / rows_per_team;

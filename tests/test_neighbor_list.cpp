@@ -13,6 +13,7 @@
 
 #include "backend_harness.hpp"
 #include "neighbor_list.hpp"
+#include "row_policy.hpp"
 
 using namespace cntdem;
 
@@ -214,4 +215,24 @@ TYPED_TEST(NeighborListVsBruteForce, DisplacementCheckIgnoresFolding) {
   x(0, 0) = 197.0;  // 3.1 A > skin / 2
   Kokkos::deep_copy(s.x, x);
   EXPECT_TRUE(nl.needs_rebuild(s));
+}
+
+// The lanes per row a GPU gets: the rule must keep the configurations the lane sweep measured best
+// on an H200 (perf/results/gpu/row_lanes_h200_*.md), and the host always walks a row alone (which
+// is what makes its sums run in row order).
+TEST(RowPolicyLanes, FollowsTheRowCount) {
+  using Gpu = RowPolicy<Kokkos::Serial>;     // gpu_lanes() is the same function on every backend
+  EXPECT_EQ(Gpu::gpu_lanes(1000, 2), 32);    // film 10^3: 32 lanes
+  EXPECT_EQ(Gpu::gpu_lanes(1000000, 2), 4);  // film 10^6: 4 lanes (both rules)
+  EXPECT_EQ(Gpu::gpu_lanes(1000000, 4), 4);
+  EXPECT_EQ(Gpu::gpu_lanes(10000000, 2), 2);  // film 10^7: nearest 2, multi 4
+  EXPECT_EQ(Gpu::gpu_lanes(10000000, 4), 4);
+  int before = 32;  // more rows never get more lanes; always a power of two up to 32
+  for (int rows : {0, 1, 999, 125000, 250001, 3000000, 100000000}) {
+    const int l = Gpu::gpu_lanes(rows, 1);
+    EXPECT_TRUE(l >= 1 && l <= before && (l & (l - 1)) == 0) << rows << " rows: " << l << " lanes";
+    before = l;
+  }
+  EXPECT_EQ(RowPolicy<Kokkos::Serial>::for_rows(1000, 2).lanes, 1);
+  EXPECT_EQ(RowPolicy<Kokkos::DefaultHostExecutionSpace>::for_rows(1000, 4).lanes, 1);
 }
