@@ -7,8 +7,9 @@
 // few rows hide the latency of each thread's long serial loop (a 10^3 film filled 8 of 132 SMs).
 // With lanes per row, consecutive lanes read consecutive entries of one row, and a block holds
 // 128 lanes. A large system fills the card with rows alone, and there lanes that wait (the
-// nearest rule's walk is serial) cost more than the reads they coalesce: for_rows() picks. On the host lanes = 1 and a
-// team is one row, so every loop runs in row order and gives the same bits as a plain loop over the row.
+// nearest rule's walk is serial) cost more than the reads they coalesce: for_rows() picks.
+// On the host lanes = 1 and a team is one row, so every loop runs in row order and gives the
+// same bits as a plain loop over the row.
 #include "kokkos_compat.hpp"
 
 #include <cstdlib>

@@ -147,6 +147,9 @@ class VdwMulti {
   // The neighbour-list radius the rule needs: an active term has h < rc and |t| < 2, so
   // |d|^2 = h^2 + t^2 |tau|^2 < rc^2 + 4 |tau|^2; tangents up to kMaxStretch spacings long.
   static constexpr double kMaxStretch = 1.75;
+  // the fewest lanes per row a GPU gives the pair pass: its 64-byte line records coalesce
+  // too little over 1 or 2 (the sweep at 10^6 and 10^7 rows)
+  static constexpr int kMinLanes = 4;
   static double list_cutoff(double rc, double spacing) {
     return std::sqrt(rc * rc + 4.0 * kMaxStretch * kMaxStretch * spacing * spacing);
   }
@@ -222,7 +225,8 @@ class VdwMulti {
     const int n = s.n;
     using Rows = RowPolicy<ExecSpace>;
     Kokkos::parallel_for(
-        "cntdem::vdw::multi_pairs", Rows::for_rows(n, 4).make(n), KOKKOS_LAMBDA(const typename Rows::member& team) {
+        "cntdem::vdw::multi_pairs", Rows::for_rows(n, kMinLanes).make(n),
+        KOKKOS_LAMBDA(const typename Rows::member& team) {
           const int k = Rows::row(team);
           if (k >= n) return;
           const MultiLineRecord lk = line(k);

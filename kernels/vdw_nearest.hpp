@@ -47,6 +47,8 @@ class VdwNearest {
   // then one lane walks them in row order (the choice is a scan along the row's runs); with one
   // lane it walks the row directly
   static constexpr int kChunk = 64;
+  // the fewest lanes per row a GPU gives both passes (the sweep's best at 10^7 rows)
+  static constexpr int kMinLanes = 2;
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
 
   VdwNearest(const S& s, const Law& law)
@@ -84,12 +86,12 @@ class VdwNearest {
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
-    const Rows rows = Rows::for_rows(n, 2);
-    // With one lane on a GPU (only where CNTDEM_ROW_LANES=1 forces it: the sweep measured 2
-    // lanes best at 10^7, 1 lane ran out of shared memory before this) the thread walks its row
-    // directly: a chunk in scratch would only cost shared memory. With more lanes they fill a chunk of distances for
-    // the walking lane. A CPU core keeps the chunks: its distance loop runs ahead of the walk's
-    // branches (the direct walk measured 4% slower on the film), and both give the same bits.
+    const Rows rows = Rows::for_rows(n, kMinLanes);
+    // With one lane on a GPU (only where CNTDEM_ROW_LANES=1 forces it; 1 lane ran out of shared
+    // memory before this) the thread walks its row directly: a chunk in scratch would only cost
+    // shared memory. With more lanes they fill a chunk of distances for the walking lane. A CPU core keeps the chunks:
+    // its distance loop runs ahead of the walk's branches (the direct walk measured 4% slower on the film), and both
+    // give the same bits.
     const bool direct = rows.lanes == 1 && !Rows::on_host;
     auto team_policy = rows.make(n);
     if (!direct) team_policy = team_policy.set_scratch_size(0, Kokkos::PerThread(ChunkView::shmem_size(kChunk)));
@@ -206,7 +208,7 @@ class VdwNearest {
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
-    const Rows rows = Rows::for_rows(n, 2);
+    const Rows rows = Rows::for_rows(n, kMinLanes);
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_gather", rows.make(n), KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
