@@ -5,14 +5,30 @@
 // orientation is advanced by the exact rotation of omega*dt and renormalised.
 // Kinematically driven components keep the velocity their driver set. The
 // stability guard (stability_guard.hpp) freezes an element whose velocities
-// leave the physical range, before they can overflow the state.
+// leave the physical range, before they can overflow the state. Where the
+// neighbour list watches the motion, the step also measures it (motion_watch.hpp).
 #include "damping.hpp"
 #include "kick_drift.hpp"
+#include "motion_watch.hpp"
 #include "stability_guard.hpp"
 #include "system_state.hpp"
 #include "vec3.hpp"
 
 namespace cntdem {
+
+template <class ExecSpace, bool kDamped>
+KOKKOS_FORCEINLINE_FUNCTION void leapfrog_element(const int i, const double dt, const SystemState<ExecSpace>& s,
+                                                  const Damping& d, const StabilityGuard<ExecSpace>& g) {
+  if (g.frozen(i)) return;
+  kick<ExecSpace, kDamped>(i, dt, s, d);
+  if (g.trips(i, s.dof_mask(i), s.v, s.omega)) return;
+  drift(i, dt, s);
+}
+
+template <bool kDamped>
+constexpr const char* leapfrog_label() {
+  return kDamped ? "cntdem::integrate::leapfrog_damped" : "cntdem::integrate::leapfrog";
+}
 
 template <class ExecSpace, bool kDamped>
 void leapfrog_step(const SystemState<ExecSpace>& s, double dt, const Damping& damping,
@@ -21,13 +37,28 @@ void leapfrog_step(const SystemState<ExecSpace>& s, double dt, const Damping& da
   const Damping d = damping;
   const StabilityGuard<ExecSpace> g = guard;
   Kokkos::parallel_for(
-      kDamped ? "cntdem::integrate::leapfrog_damped" : "cntdem::integrate::leapfrog",
-      Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int i) {
-        if (g.frozen(i)) return;
-        kick<ExecSpace, kDamped>(i, dt, st, d);
-        if (g.trips(i, st.dof_mask(i), st.v, st.omega)) return;
-        drift(i, dt, st);
-      });
+      leapfrog_label<kDamped>(), Kokkos::RangePolicy<ExecSpace>(0, s.n),
+      KOKKOS_LAMBDA(const int i) { leapfrog_element<ExecSpace, kDamped>(i, dt, st, d, g); });
+}
+
+// The same step, measuring the motion watch (motion_watch.hpp) from the new positions: every
+// element counts, frozen ones too, since they may have moved before they froze.
+template <class ExecSpace, bool kDamped>
+void leapfrog_step(const SystemState<ExecSpace>& s, double dt, const Damping& damping,
+                   const StabilityGuard<ExecSpace>& guard, const MotionWatch<ExecSpace>& watch) {
+  const SystemState<ExecSpace> st = s;
+  const Damping d = damping;
+  const StabilityGuard<ExecSpace> g = guard;
+  const auto ref = watch.reference;
+  const BoxImage box(s.box);
+  Kokkos::parallel_reduce(
+      leapfrog_label<kDamped>(), Kokkos::RangePolicy<ExecSpace>(0, s.n),
+      KOKKOS_LAMBDA(const int i, double& m) {
+        leapfrog_element<ExecSpace, kDamped>(i, dt, st, d, g);
+        const double d2 = squared_displacement(st.x, ref, box, i);
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<double, DeviceOf<ExecSpace>>(watch.max2));
 }
 
 template <class ExecSpace>

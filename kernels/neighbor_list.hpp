@@ -18,6 +18,7 @@
 // Row offsets are 64-bit: a dense bundle at 10^7 elements holds ~3.3e9 pairs
 // within cutoff + skin (docs/scene_reference.md, "Neighbour list size"), beyond int's 2^31.
 #include "chain_topology.hpp"
+#include "motion_watch.hpp"
 #include "system_state.hpp"
 #include "vec3.hpp"
 #include "wrap_positions.hpp"
@@ -126,17 +127,17 @@ class NeighborList {
     Kokkos::parallel_reduce(
         "cntdem::nlist::max_displacement", policy(0, s.n),
         KOKKOS_LAMBDA(const int i, double& m) {
-          double dx = x(i, 0) - xb(i, 0), dy = x(i, 1) - xb(i, 1), dz = x(i, 2) - xb(i, 2);
-          box.minimum_image(dx, dy, dz);
-          const double d2 = dx * dx + dy * dy + dz * dz;
+          const double d2 = squared_displacement(x, xb, box, i);
           if (d2 > m) m = d2;
         },
         Kokkos::Max<double>(max2));
-    // a strained box (deform_box) changes image distances by its edges' change
-    double dL = 0;
-    for (int c = 0; c < 3; ++c)
-      if (s.box.periodic[c]) dL = std::max(dL, std::fabs(s.box.length[c] - length_build_[c]));
-    return 2.0 * std::sqrt(max2) + dL > p_.skin;
+    return exceeds_skin(s, max2);
+  }
+  // The same decision from a measure the move took (motion_watch.hpp): max2 is the largest
+  // squared displacement since the build, A^2.
+  bool needs_rebuild(const S& s, double max2) const {
+    if (builds_ == 0 || stale_) return true;
+    return exceeds_skin(s, max2);
   }
 
   // Folds positions into the periodic box (s.x is written), then bins and
@@ -162,6 +163,13 @@ class NeighborList {
   // The box's edges at the last build (they change under deform_box).
   const double* build_box_length() const { return length_build_; }
   void set_build_count(long n) { builds_ = n; }
+
+  // A watch on the motion since the last build, for the integrator to measure.
+  MotionWatch<ExecSpace> motion_watch() const {
+    MotionWatch<ExecSpace> w;
+    w.reference = x_build_;
+    return w;
+  }
 
   const Kokkos::View<NeighborOffset*, mem>& offsets() const { return offsets_; }
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
@@ -472,6 +480,14 @@ class NeighborList {
   }
 
  private:
+  // Two elements each moved by at most sqrt(max2) approach by at most twice that; a strained
+  // box (deform_box) changes image distances by its edges' change.
+  bool exceeds_skin(const S& s, double max2) const {
+    double dL = 0;
+    for (int c = 0; c < 3; ++c)
+      if (s.box.periodic[c]) dL = std::max(dL, std::fabs(s.box.length[c] - length_build_[c]));
+    return 2.0 * std::sqrt(max2) + dL > p_.skin;
+  }
   NeighborParams p_;
   double length_build_[3] = {0, 0, 0};
   typename S::Vec x_build_;

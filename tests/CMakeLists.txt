@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(kokkos_tests)
 foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_models beam_theory two_tubes pipeline ring_short failed_run
         reference actions vibration bond_total integrators stability backend_parity
-        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate stress deform_box periodic_tube thermostat)
+        interpenetration checkpoint nan_trap fuzz_scene output_folder precision run_safety fracture rippling substrate stress deform_box periodic_tube thermostat motion_watch)
   add_executable(test_${name} test_${name}.cpp test_main.cpp)
   target_link_libraries(test_${name} PRIVATE cntdem_core GTest::gtest)
   target_compile_definitions(test_${name} PRIVATE CNTDEM_CONFIGS_DIR="${CMAKE_SOURCE_DIR}/configs")

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "motion_watch.hpp"
 #include "system_state.hpp"
 #include "virial.hpp"
 #include "run/kernel_timers.hpp"
@@ -93,6 +94,9 @@ class ForceStage {
   // Events since the last call, one line each, for the thermo log and the
   // progress output (a bond that broke: step, bond, mode, stresses).
   virtual std::vector<std::string> take_notes() { return {}; }
+  // The stage's watch on the motion (kernels/motion_watch.hpp), for the integrator to measure
+  // as it moves; null for stages that do not track motion (all but the vdW list's).
+  virtual MotionWatch<ExecSpace>* motion_watch() { return nullptr; }
 };
 
 }  // namespace cntdem

@@ -9,6 +9,7 @@
 #include "damping.hpp"
 #include "fire.hpp"
 #include "leapfrog.hpp"
+#include "motion_watch.hpp"
 #include "run/kernel_timers.hpp"
 #include "stability_guard.hpp"
 #include "system_state.hpp"
@@ -24,6 +25,9 @@ struct IntegrationContext {
   bool damped = false;
   StabilityGuard<ExecSpace>* guard = nullptr;  // guard->step is set to the step being taken
   KernelTimers* timers = nullptr;
+  // The neighbour list's watch on the motion (motion_watch.hpp), or null: a move that can
+  // measure it does, and says so (TimeIntegrator::move).
+  MotionWatch<ExecSpace>* watch = nullptr;
 };
 
 template <class ExecSpace>
@@ -37,6 +41,8 @@ class TimeIntegrator {
   virtual bool close(const S&, const Context&) { return false; }
   // x(t) -> x(t + h); returns h, ps (the time the velocities moved the system over).
   virtual double move(const S& s, const Context& c) = 0;
+  // Whether move() measures the context's motion watch (at no extra pass: the leapfrog's does).
+  virtual bool measures_motion() const { return false; }
 };
 
 template <class ExecSpace>
@@ -47,11 +53,20 @@ class LeapfrogIntegrator final : public TimeIntegrator<ExecSpace> {
   const char* name() const override { return "leapfrog"; }
   double move(const S& s, const Context& c) override {
     if (c.damped)
-      c.timers->time("integrate::leapfrog_damped",
-                     [&] { leapfrog_step<ExecSpace, true>(s, c.dt, c.damping, *c.guard); });
+      c.timers->time("integrate::leapfrog_damped", [&] { step<true>(s, c); });
     else
-      c.timers->time("integrate::leapfrog", [&] { leapfrog_step<ExecSpace, false>(s, c.dt, c.damping, *c.guard); });
+      c.timers->time("integrate::leapfrog", [&] { step<false>(s, c); });
     return c.dt;
+  }
+  bool measures_motion() const override { return true; }
+
+ private:
+  template <bool kDamped>
+  static void step(const S& s, const Context& c) {
+    if (c.watch)
+      leapfrog_step<ExecSpace, kDamped>(s, c.dt, c.damping, *c.guard, *c.watch);
+    else
+      leapfrog_step<ExecSpace, kDamped>(s, c.dt, c.damping, *c.guard);
   }
 };
 

@@ -214,11 +214,16 @@ class Simulation {
   // effects' end-of-step work; advances the clock.
   void advance() {
     if (protocol_.apply_drives(s_, step_, dt_, timers_)) after_effect("actions");
-    last_move_dt_ = integrator_->move(s_, integration());
+    // the move measures the motion watch where it can; whatever moves the elements after it
+    // (a box strain, an injected fault, an end-of-step hook) makes the measure invalid
+    const bool measure = watch_ && integrator_->measures_motion();
+    if (watch_) watch_->valid_for_step = -1;
+    last_move_dt_ = integrator_->move(s_, integration(measure ? watch_ : nullptr));
+    if (measure) watch_->valid_for_step = step_ + 1;
     after_effect("integration");
     for (int c = 0; c < 3; ++c) box_remap_(c) = 0;
     if (protocol_.box_deformation()) deform_box(*protocol_.box_deformation());
-    run_hook(&ForceStage<ExecSpace>::end_of_step, context());
+    if (run_hook(&ForceStage<ExecSpace>::end_of_step, context())) forget_motion();
     ++step_;
     time_ = step_ * dt_;  // no accumulated round-off
   }
@@ -244,6 +249,13 @@ class Simulation {
   // spin a radian, per critical step; an unstable integration crosses that
   // long before inf/NaN. Here the record is read and the run stopped.
   void check_stability();
+
+  // Whether the move measures the neighbour list's motion watch (on by default; off, the rebuild
+  // check measures the positions itself: a test compares the two).
+  void measure_motion(bool on) {
+    forget_motion();
+    watch_ = on ? found_watch_ : nullptr;
+  }
 
   // Checks every stage's actions now, so that a bad one is refused before the
   // run starts (and before any output is written), not when its stage begins.
@@ -315,15 +327,24 @@ class Simulation {
             protocol_.stage_index(),
             protocol_.progress(step_, 0)};
   }
-  IntegrationContext<ExecSpace> integration() {
+  IntegrationContext<ExecSpace> integration(MotionWatch<ExecSpace>* watch = nullptr) {
     guard_.step = step_;
-    return {dt_, protocol_.damping(), protocol_.damped(), &guard_, &timers_};
+    return {dt_, protocol_.damping(), protocol_.damped(), &guard_, &timers_, watch};
   }
-  // An effect's work at a point of the step other than its forces.
+  // The positions changed after the move measured them: the next rebuild check measures afresh.
+  void forget_motion() {
+    if (watch_) watch_->valid_for_step = -1;
+  }
+  // An effect's work at a point of the step other than its forces; true when any acted.
   template <class Hook>
-  void run_hook(Hook hook, const StepContext& ctx) {
+  bool run_hook(Hook hook, const StepContext& ctx) {
+    bool acted = false;
     for (auto& st : stages_)
-      if (((*st).*hook)(s_, ctx, timers_)) after_effect(st->label());
+      if (((*st).*hook)(s_, ctx, timers_)) {
+        after_effect(st->label());
+        acted = true;
+      }
+    return acted;
   }
   // Bonds broke (fracture): the chain topology follows the intact bonds, and
   // every stage hears of it (the vdW list rebuilds with the new exclusions).
@@ -415,6 +436,8 @@ class Simulation {
   double dt_undamped_ = 0;                           // critical step without damping, ps
   double guard_speed_ = 0, guard_spin_ = 0;          // stability guard limits, A/ps and rad/ps
   StabilityGuard<ExecSpace> guard_;
+  MotionWatch<ExecSpace>* watch_ = nullptr;        // the vdW list's, owned by its stage (see advance())
+  MotionWatch<ExecSpace>* found_watch_ = nullptr;  // the same, while measure_motion(false) switches it off
   double torque_scale_ = 0;
   KernelTimers timers_;
   // checkpoint, restart and the NaN trap
@@ -449,6 +472,16 @@ Simulation<ExecSpace>::Simulation(const Scene& scene, const HostSystem& host)
     if (effect.name == "bonds") bonds_ = st.get();
     stages_.push_back(std::move(st));
   }
+  // the one stage that watches the motion (the vdW list), for the move to measure; with more
+  // than one, none is measured and each checks for itself
+  int watches = 0;
+  for (auto& st : stages_)
+    if (auto* w = st->motion_watch()) {
+      watch_ = w;
+      ++watches;
+    }
+  if (watches != 1) watch_ = nullptr;
+  found_watch_ = watch_;
   first_stage_clears_ = !stages_.empty() && stages_.front()->take_first_write();
   double rmin = 1e300, spacing = 1e300;
   dt_undamped_ = 1e300;
@@ -510,6 +543,7 @@ auto Simulation<ExecSpace>::deform_box(const ActionSpec& a) -> void {
   if (!(L > 0))
     throw std::runtime_error("deform_box: the box edge along " + std::string(name_of(a.axis)) + " would shrink to " +
                              std::to_string(L) + " A");
+  forget_motion();  // the positions are remapped with the box
   const double ratio = L / s_.box.length[c], lo = s_.box.lo[c];
   if (a.remap == BoxRemap::Affine) {
     auto x = s_.x;

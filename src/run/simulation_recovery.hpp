@@ -323,9 +323,10 @@ template <class ExecSpace>
 auto Simulation<ExecSpace>::after_effect(const std::string& effect) -> void {
   if (fault_.armed() && fault_.step == step_ && fault_.effect == effect) {
     const double nan = std::nan("");
-    if (fault_.effect == "integration")
+    if (fault_.effect == "integration") {
       Kokkos::deep_copy(Kokkos::subview(s_.x, fault_.element, 0), nan);
-    else
+      forget_motion();
+    } else
       Kokkos::deep_copy(Kokkos::subview(s_.force, fault_.element, 0), nan);
   }
   if (probe_) probe_(effect);

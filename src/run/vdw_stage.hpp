@@ -13,11 +13,15 @@ class VdwStage final : public ForceStage<ExecSpace> {
   // The pair rule and contact law come from the scene's [vdw] table (see run/vdw_stage.hpp);
   // the rule may widen the neighbour list's reach before the list is made.
   VdwStage(const SystemState<ExecSpace>& s, const Scene& sc, const TubeParams& p, NeighborParams np)
-      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np), n_(s.n) {}
+      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np), watch_(nlist_.motion_watch()), n_(s.n) {}
   std::string label() const override { return "vdw"; }
-  void compute(const SystemState<ExecSpace>& s, const StepContext&, KernelTimers& timers) override {
+  // The rebuild check reads the measure the last move took where it is valid for this step
+  // (kernels/motion_watch.hpp), else measures the positions itself: the same numbers either way.
+  void compute(const SystemState<ExecSpace>& s, const StepContext& ctx, KernelTimers& timers) override {
     bool rebuild = false;
-    timers.time("vdw::displacement_check", [&] { rebuild = nlist_.needs_rebuild(s); });
+    timers.time("vdw::displacement_check", [&] {
+      rebuild = watch_.valid_for_step == ctx.step ? nlist_.needs_rebuild(s, watch_.read()) : nlist_.needs_rebuild(s);
+    });
     if (rebuild) {
       timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
       build_count_(0) = nlist_.builds();
@@ -53,6 +57,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
     stale_(0) = 1;
   }
   void after_restore(const SystemState<ExecSpace>& s) override {
+    watch_.valid_for_step = -1;
     nlist_.set_build_count(0);  // never built yet: the next step builds it
     if (build_count_(0) == 0) return;
     typename SystemState<ExecSpace>::Vec now("cntdem::vdw::restore_positions", s.n);
@@ -66,12 +71,15 @@ class VdwStage final : public ForceStage<ExecSpace> {
     nlist_.set_build_count(build_count_(0));
     if (stale_(0)) nlist_.invalidate();
   }
+  MotionWatch<ExecSpace>* motion_watch() override { return &watch_; }
+  const MotionWatch<ExecSpace>& motion() const { return watch_; }
   const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
   Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const { return pairs_->contact_count(); }
 
  private:
   std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach
   NeighborList<ExecSpace> nlist_;
+  MotionWatch<ExecSpace> watch_;  // measured by the move from the list's build positions
   Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count",
                                                       1};                  // mirrors nlist_.builds(), for checkpoints
   Kokkos::View<long*, Kokkos::HostSpace> stale_{"cntdem::vdw::stale", 1};  // an invalidation awaits the rebuild
