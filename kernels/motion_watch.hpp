@@ -27,9 +27,9 @@ KOKKOS_INLINE_FUNCTION double squared_displacement(const Vec& x, const Vec& ref,
 template <class ExecSpace>
 struct MotionWatch {
   using Vec = typename SystemState<ExecSpace>::Vec;
-  Vec reference;                                                           // the positions measured from
+  Vec reference;                                                                 // the positions measured from
   Kokkos::View<double, DeviceOf<ExecSpace>> max2{"cntdem::motion_watch::max2"};  // the measure, A^2
-  long valid_for_step = -1;                                                // -1: no valid measure
+  long valid_for_step = -1;                                                      // -1: no valid measure
 
   // The measure, read back to the host (waits for the move that wrote it).
   double read() const {
