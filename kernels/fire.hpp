@@ -19,6 +19,7 @@
 #include <cmath>
 
 #include "kick_drift.hpp"
+#include "motion_watch.hpp"
 #include "stability_guard.hpp"
 #include "system_state.hpp"
 #include "units.hpp"
@@ -143,18 +144,19 @@ class FireController {
   long restarts_ = 0;
 };
 
-// Steer (or stop), kick, drift: one FIRE step of the free degrees of freedom.
+// Steer (or stop), kick, drift: one FIRE step of the free degrees of freedom; with a watch, also
+// its measure (motion_watch.hpp).
 template <class ExecSpace>
 void fire_step(const SystemState<ExecSpace>& s, const FireController::Decision& dec,
-               const StabilityGuard<ExecSpace>& guard) {
+               const StabilityGuard<ExecSpace>& guard, const MotionWatch<ExecSpace>* watch = nullptr) {
   const SystemState<ExecSpace> st = s;
   auto v = s.v, w = s.omega, f = s.force, t = s.torque;
   auto mass = s.mass, inertia = s.inertia;
   auto mask = s.dof_mask;
   const double dt = dec.dt, keep = dec.stop ? 0.0 : dec.keep, mix_v = dec.mix_v, mix_w = dec.mix_w;
   const StabilityGuard<ExecSpace> g = guard;
-  Kokkos::parallel_for(
-      "cntdem::fire::step", Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int i) {
+  move_elements(
+      "cntdem::fire::step", s, watch, KOKKOS_LAMBDA(const int i) {
         if (g.frozen(i)) return;
         const int m = mask(i);
         const double am = dt * kAccel / mass(i), ai = dt * kAccel / inertia(i);

@@ -16,49 +16,21 @@
 
 namespace cntdem {
 
-template <class ExecSpace, bool kDamped>
-KOKKOS_FORCEINLINE_FUNCTION void leapfrog_element(const int i, const double dt, const SystemState<ExecSpace>& s,
-                                                  const Damping& d, const StabilityGuard<ExecSpace>& g) {
-  if (g.frozen(i)) return;
-  kick<ExecSpace, kDamped>(i, dt, s, d);
-  if (g.trips(i, s.dof_mask(i), s.v, s.omega)) return;
-  drift(i, dt, s);
-}
-
-template <bool kDamped>
-constexpr const char* leapfrog_label() {
-  return kDamped ? "cntdem::integrate::leapfrog_damped" : "cntdem::integrate::leapfrog";
-}
-
+// With a watch, the same kernel also measures it (motion_watch.hpp).
 template <class ExecSpace, bool kDamped>
 void leapfrog_step(const SystemState<ExecSpace>& s, double dt, const Damping& damping,
-                   const StabilityGuard<ExecSpace>& guard) {
+                   const StabilityGuard<ExecSpace>& guard, const MotionWatch<ExecSpace>* watch = nullptr) {
   const SystemState<ExecSpace> st = s;
   const Damping d = damping;
   const StabilityGuard<ExecSpace> g = guard;
-  Kokkos::parallel_for(
-      leapfrog_label<kDamped>(), Kokkos::RangePolicy<ExecSpace>(0, s.n),
-      KOKKOS_LAMBDA(const int i) { leapfrog_element<ExecSpace, kDamped>(i, dt, st, d, g); });
-}
-
-// The same step, measuring the motion watch (motion_watch.hpp) from the new positions: every
-// element counts, frozen ones too, since they may have moved before they froze.
-template <class ExecSpace, bool kDamped>
-void leapfrog_step(const SystemState<ExecSpace>& s, double dt, const Damping& damping,
-                   const StabilityGuard<ExecSpace>& guard, const MotionWatch<ExecSpace>& watch) {
-  const SystemState<ExecSpace> st = s;
-  const Damping d = damping;
-  const StabilityGuard<ExecSpace> g = guard;
-  const auto ref = watch.reference;
-  const BoxImage box(s.box);
-  Kokkos::parallel_reduce(
-      leapfrog_label<kDamped>(), Kokkos::RangePolicy<ExecSpace>(0, s.n),
-      KOKKOS_LAMBDA(const int i, double& m) {
-        leapfrog_element<ExecSpace, kDamped>(i, dt, st, d, g);
-        const double d2 = squared_displacement(st.x, ref, box, i);
-        if (d2 > m) m = d2;
-      },
-      Kokkos::Max<double, DeviceOf<ExecSpace>>(watch.max2));
+  move_elements(
+      kDamped ? "cntdem::integrate::leapfrog_damped" : "cntdem::integrate::leapfrog", s, watch,
+      KOKKOS_LAMBDA(const int i) {
+        if (g.frozen(i)) return;
+        kick<ExecSpace, kDamped>(i, dt, st, d);
+        if (g.trips(i, st.dof_mask(i), st.v, st.omega)) return;
+        drift(i, dt, st);
+      });
 }
 
 template <class ExecSpace>

@@ -39,4 +39,27 @@ struct MotionWatch {
   }
 };
 
+// Runs a move's per-element body over every element; given a watch, the same kernel then measures
+// it from the positions the body wrote. Every element counts, frozen ones too: they may have moved
+// before they froze.
+template <class ExecSpace, class Body>
+void move_elements(const char* label, const SystemState<ExecSpace>& s, const MotionWatch<ExecSpace>* watch,
+                   const Body& body) {
+  const Kokkos::RangePolicy<ExecSpace> all(0, s.n);
+  if (!watch) {
+    Kokkos::parallel_for(label, all, body);
+    return;
+  }
+  const auto x = s.x, ref = watch->reference;
+  const BoxImage box(s.box);
+  Kokkos::parallel_reduce(
+      label, all,
+      KOKKOS_LAMBDA(const int i, double& m) {
+        body(i);
+        const double d2 = squared_displacement(x, ref, box, i);
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<double, DeviceOf<ExecSpace>>(watch->max2));
+}
+
 }  // namespace cntdem

@@ -14,22 +14,23 @@
 // stability guard freezes an element whose velocities leave the physical range.
 #include "damping.hpp"
 #include "kick_drift.hpp"
+#include "motion_watch.hpp"
 #include "stability_guard.hpp"
 #include "system_state.hpp"
 #include "vec3.hpp"
 
 namespace cntdem {
 
-// Half kick with F(t), then the drift to t + dt.
+// Half kick with F(t), then the drift to t + dt; with a watch, also its measure (motion_watch.hpp).
 template <class ExecSpace, bool kDamped>
 void velocity_verlet_open(const SystemState<ExecSpace>& s, double dt, const Damping& damping,
-                          const StabilityGuard<ExecSpace>& guard) {
+                          const StabilityGuard<ExecSpace>& guard, const MotionWatch<ExecSpace>* watch = nullptr) {
   const SystemState<ExecSpace> st = s;
   const Damping d = damping;
   const StabilityGuard<ExecSpace> g = guard;
-  Kokkos::parallel_for(
-      kDamped ? "cntdem::integrate::velocity_verlet_open_damped" : "cntdem::integrate::velocity_verlet_open",
-      Kokkos::RangePolicy<ExecSpace>(0, s.n), KOKKOS_LAMBDA(const int i) {
+  move_elements(
+      kDamped ? "cntdem::integrate::velocity_verlet_open_damped" : "cntdem::integrate::velocity_verlet_open", s, watch,
+      KOKKOS_LAMBDA(const int i) {
         if (g.frozen(i)) return;
         kick<ExecSpace, kDamped>(i, 0.5 * dt, st, d);
         if (g.trips(i, st.dof_mask(i), st.v, st.omega)) return;

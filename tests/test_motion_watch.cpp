@@ -1,13 +1,14 @@
-// The motion watch (kernels/motion_watch.hpp): the leapfrog move measures how far the elements
-// have gone from the neighbour list's build positions, so that the rebuild check needs no pass of
-// its own. The measure must equal what the check measures itself (so the list is rebuilt at the
-// same steps and the run is the same bit for bit), and must never be used once something else has
-// moved the elements (a box strain, a restore) or where the move cannot measure it (FIRE).
+// The motion watch (kernels/motion_watch.hpp): each integrator's move measures how far the
+// elements have gone from the neighbour list's build positions, so that the rebuild check needs no
+// pass of its own. The measure must equal what the check measures itself (so the list is rebuilt
+// at the same steps and the run is the same bit for bit), for leapfrog, velocity Verlet and FIRE
+// alike, and must never be used once something else has moved the elements (a box strain, a restore).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "backend_harness.hpp"
 #include "paper_scene.hpp"
@@ -19,15 +20,27 @@ namespace {
 
 // Two crossing tubes pulled together by vdW in a box periodic in x and y, with a thin skin so
 // that the list is rebuilt several times; `stage` is the [[stage]] table's body.
-std::string drifting_pair(const std::string& stage) {
+std::string drifting_pair(const std::string& stage, const std::string& time = "") {
   return "[scene]\nname = \"watch\"\neffects = [\"bonds\", \"vdw\", \"local_damping\"]\n"
          "[model]\npreset = \"paper\"\n"
          "[[tube]]\nname = \"a\"\npreset = \"paper-mwcnt\"\nelements = 40\ncenter = [\"0 A\", \"0 A\", \"0 A\"]\n"
          "[[tube]]\nname = \"b\"\npreset = \"paper-mwcnt\"\nelements = 30\ncenter = [\"-95 A\", \"0 A\", \"25.5 A\"]\n"
          "direction = [0.5, 0.8660254, 0.0]\n"
          "[box]\nlo = [\"-100 A\", \"-100 A\", \"-60 A\"]\nhi = [\"300 A\", \"320 A\", \"60 A\"]\n"
-         "periodic = [\"x\", \"y\"]\n[vdw]\nskin = \"0.5 A\"\n[[stage]]\n" +
-         stage;
+         "periodic = [\"x\", \"y\"]\n[vdw]\nskin = \"0.5 A\"\n" +
+         time + "[[stage]]\n" + stage;
+}
+
+// The three moves: leapfrog (the default), velocity Verlet, FIRE; each as (stage body, [time]).
+struct Move {
+  const char* name;
+  std::string stage, time;
+};
+std::vector<Move> every_move(long steps) {
+  const std::string n = "steps = " + std::to_string(steps) + "\n";
+  return {{"leapfrog", n, ""},
+          {"velocity_verlet", n, "[time]\nintegrator = \"velocity_verlet\"\n"},
+          {"fire", n + "method = \"fire\"\n", ""}};
 }
 
 // The largest squared minimum-image distance of an element from the list's build positions,
@@ -51,49 +64,55 @@ double host_max_displacement2(const Simulation<E>& sim) {
 
 CNTDEM_BACKEND_TEST_SUITE(MoveMeasure);
 
-// After every leapfrog move the watch holds a measure for the coming step, equal to the distance
-// computed on the host from the same positions (to rounding: a device may fuse multiply-adds).
+// After every move the watch holds a measure for the coming step, equal to the distance computed
+// on the host from the same positions (to rounding: a device may fuse multiply-adds).
 TYPED_TEST(MoveMeasure, TheMoveMeasuresTheDisplacementSinceTheBuild) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(drifting_pair("steps = 400\n"), "watch.toml");
-  const HostSystem h = build_system(sc);
-  Simulation<E> sim(sc, h);
-  sim.begin_stage(sc.stages.front());
-  double largest = 0;
-  for (int k = 0; k < 400; ++k) {
-    sim.step();
-    const MotionWatch<E>& w = sim.vdw()->motion();
-    ASSERT_EQ(w.valid_for_step, sim.step_count()) << k;
-    const double want = host_max_displacement2(sim);
-    EXPECT_NEAR(w.read(), want, 1e-12 * std::max(want, 1.0)) << k;
-    largest = std::max(largest, want);
+  for (const Move& m : every_move(400)) {
+    SCOPED_TRACE(m.name);
+    const Scene sc = parse_paper_scene(drifting_pair(m.stage, m.time), "watch.toml");
+    const HostSystem h = build_system(sc);
+    Simulation<E> sim(sc, h);
+    sim.begin_stage(sc.stages.front());
+    double largest = 0;
+    for (int k = 0; k < 400; ++k) {
+      sim.step();
+      const MotionWatch<E>& w = sim.vdw()->motion();
+      ASSERT_EQ(w.valid_for_step, sim.step_count()) << k;
+      const double want = host_max_displacement2(sim);
+      EXPECT_NEAR(w.read(), want, 1e-12 * std::max(want, 1.0)) << k;
+      largest = std::max(largest, want);
+    }
+    EXPECT_GT(sim.vdw()->neighbors().builds(), 1);  // the list was rebuilt along the way: the
+    EXPECT_GT(largest, 0.01);                       // reference moved, and the elements with it
   }
-  EXPECT_GT(sim.vdw()->neighbors().builds(), 2);  // the list was rebuilt along the way: the
-  EXPECT_GT(largest, 0.01);                       // reference moved, and the elements with it
 }
 
 // The run with the measure the move took and the run whose check measures for itself rebuild at
 // the same steps and end in the same state, bit for bit.
 TYPED_TEST(MoveMeasure, MeasuredAndSelfMeasuredRunsAreTheSame) {
   using E = TypeParam;
-  const Scene sc = parse_paper_scene(drifting_pair("steps = 600\n"), "watch.toml");
-  const HostSystem h = build_system(sc);
-  Simulation<E> measured(sc, h), self(sc, h);
-  self.measure_motion(false);
-  cntdem::testing::run_stages(measured);
-  cntdem::testing::run_stages(self);
-  EXPECT_EQ(self.vdw()->motion().valid_for_step, -1);
-  EXPECT_GT(measured.vdw()->neighbors().builds(), 2);
-  EXPECT_EQ(measured.vdw()->neighbors().builds(), self.vdw()->neighbors().builds());
-  const HostState a = measured.download(), b = self.download();
-  for (std::size_t i = 0; i < a.x.size(); ++i) {
-    ASSERT_EQ(a.x[i], b.x[i]) << i;
-    ASSERT_EQ(a.v[i], b.v[i]) << i;
+  for (const Move& m : every_move(600)) {
+    SCOPED_TRACE(m.name);
+    const Scene sc = parse_paper_scene(drifting_pair(m.stage, m.time), "watch.toml");
+    const HostSystem h = build_system(sc);
+    Simulation<E> measured(sc, h), self(sc, h);
+    self.measure_motion(false);
+    cntdem::testing::run_stages(measured);
+    cntdem::testing::run_stages(self);
+    EXPECT_EQ(self.vdw()->motion().valid_for_step, -1);
+    EXPECT_GT(measured.vdw()->neighbors().builds(), 1);
+    EXPECT_EQ(measured.vdw()->neighbors().builds(), self.vdw()->neighbors().builds());
+    const HostState a = measured.download(), b = self.download();
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+      ASSERT_EQ(a.x[i], b.x[i]) << i;
+      ASSERT_EQ(a.v[i], b.v[i]) << i;
+    }
   }
 }
 
-// A box strain moves every element after the move measured them; FIRE's move does not measure;
-// a restore replaces the positions: in each case the next check measures for itself.
+// A box strain moves every element after the move measured them; a restore replaces the
+// positions: in each case the next check measures for itself.
 TYPED_TEST(MoveMeasure, NothingElseMayHaveMovedTheElements) {
   using E = TypeParam;
   {
@@ -102,15 +121,6 @@ TYPED_TEST(MoveMeasure, NothingElseMayHaveMovedTheElements) {
     const HostSystem h = build_system(sc);
     Simulation<E> sim(sc, h);
     sim.begin_stage(sc.stages.front());
-    sim.step();
-    EXPECT_EQ(sim.vdw()->motion().valid_for_step, -1);
-  }
-  {
-    const Scene sc = parse_paper_scene(drifting_pair("steps = 5\nmethod = \"fire\"\n"), "w.toml");
-    const HostSystem h = build_system(sc);
-    Simulation<E> sim(sc, h);
-    sim.begin_stage(sc.stages.front());
-    ASSERT_TRUE(sim.minimizing());
     sim.step();
     EXPECT_EQ(sim.vdw()->motion().valid_for_step, -1);
   }

@@ -25,8 +25,8 @@ struct IntegrationContext {
   bool damped = false;
   StabilityGuard<ExecSpace>* guard = nullptr;  // guard->step is set to the step being taken
   KernelTimers* timers = nullptr;
-  // The neighbour list's watch on the motion (motion_watch.hpp), or null: a move that can
-  // measure it does, and says so (TimeIntegrator::move).
+  // The neighbour list's watch on the motion (motion_watch.hpp), or null: every move measures
+  // it in its own kernel.
   MotionWatch<ExecSpace>* watch = nullptr;
 };
 
@@ -39,10 +39,10 @@ class TimeIntegrator {
   virtual const char* name() const = 0;
   // After the step's forces: closes a step the last move left open. True when it ran.
   virtual bool close(const S&, const Context&) { return false; }
-  // x(t) -> x(t + h); returns h, ps (the time the velocities moved the system over).
+  // x(t) -> x(t + h); returns h, ps (the time the velocities moved the system over). With
+  // c.watch, the move must measure it from the positions it wrote (move_elements does): the
+  // simulation takes the measure as valid after every move.
   virtual double move(const S& s, const Context& c) = 0;
-  // Whether move() measures the context's motion watch (at no extra pass: the leapfrog's does).
-  virtual bool measures_motion() const { return false; }
 };
 
 template <class ExecSpace>
@@ -53,20 +53,12 @@ class LeapfrogIntegrator final : public TimeIntegrator<ExecSpace> {
   const char* name() const override { return "leapfrog"; }
   double move(const S& s, const Context& c) override {
     if (c.damped)
-      c.timers->time("integrate::leapfrog_damped", [&] { step<true>(s, c); });
+      c.timers->time("integrate::leapfrog_damped",
+                     [&] { leapfrog_step<ExecSpace, true>(s, c.dt, c.damping, *c.guard, c.watch); });
     else
-      c.timers->time("integrate::leapfrog", [&] { step<false>(s, c); });
+      c.timers->time("integrate::leapfrog",
+                     [&] { leapfrog_step<ExecSpace, false>(s, c.dt, c.damping, *c.guard, c.watch); });
     return c.dt;
-  }
-  bool measures_motion() const override { return true; }
-
- private:
-  template <bool kDamped>
-  static void step(const S& s, const Context& c) {
-    if (c.watch)
-      leapfrog_step<ExecSpace, kDamped>(s, c.dt, c.damping, *c.guard, *c.watch);
-    else
-      leapfrog_step<ExecSpace, kDamped>(s, c.dt, c.damping, *c.guard);
   }
 };
 
@@ -92,10 +84,10 @@ class VelocityVerletIntegrator final : public TimeIntegrator<ExecSpace> {
   double move(const S& s, const Context& c) override {
     if (c.damped)
       c.timers->time("integrate::velocity_verlet_damped",
-                     [&] { velocity_verlet_open<ExecSpace, true>(s, c.dt, c.damping, *c.guard); });
+                     [&] { velocity_verlet_open<ExecSpace, true>(s, c.dt, c.damping, *c.guard, c.watch); });
     else
       c.timers->time("integrate::velocity_verlet",
-                     [&] { velocity_verlet_open<ExecSpace, false>(s, c.dt, c.damping, *c.guard); });
+                     [&] { velocity_verlet_open<ExecSpace, false>(s, c.dt, c.damping, *c.guard, c.watch); });
     pending_ = true;
     return c.dt;
   }
@@ -119,7 +111,7 @@ class FireIntegrator final : public TimeIntegrator<ExecSpace> {
     FireSums sums;
     c.timers->time("fire::power", [&] { sums = fire_sums(s); });
     const FireController::Decision d = controller_.decide(sums);
-    c.timers->time("fire::step", [&] { fire_step(s, d, *c.guard); });
+    c.timers->time("fire::step", [&] { fire_step(s, d, *c.guard, c.watch); });
     return d.dt;
   }
   FireController& controller() { return controller_; }

@@ -214,12 +214,10 @@ class Simulation {
   // effects' end-of-step work; advances the clock.
   void advance() {
     if (protocol_.apply_drives(s_, step_, dt_, timers_)) after_effect("actions");
-    // the move measures the motion watch where it can; whatever moves the elements after it
-    // (a box strain, an injected fault, an end-of-step hook) makes the measure invalid
-    const bool measure = watch_ && integrator_->measures_motion();
-    if (watch_) watch_->valid_for_step = -1;
-    last_move_dt_ = integrator_->move(s_, integration(measure ? watch_ : nullptr));
-    if (measure) watch_->valid_for_step = step_ + 1;
+    // the move measures the motion watch; whatever moves the elements after it (a box strain,
+    // an injected fault, an end-of-step hook) makes the measure invalid
+    last_move_dt_ = integrator_->move(s_, integration(watch_));
+    if (watch_) watch_->valid_for_step = step_ + 1;
     after_effect("integration");
     for (int c = 0; c < 3; ++c) box_remap_(c) = 0;
     if (protocol_.box_deformation()) deform_box(*protocol_.box_deformation());
