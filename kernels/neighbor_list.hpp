@@ -131,13 +131,16 @@ class NeighborList {
           if (d2 > m) m = d2;
         },
         Kokkos::Max<double>(max2));
-    return exceeds_skin(s, max2);
+    return rebuild_criterion(s).exceeded(max2);
   }
-  // The same decision from a measure the move took (motion_watch.hpp): max2 is the largest
-  // squared displacement since the build, A^2.
-  bool needs_rebuild(const S& s, double max2) const {
-    if (builds_ == 0 || stale_) return true;
-    return exceeds_skin(s, max2);
+  // The same decision from the move's check (motion_watch.hpp): moved_far says whether an
+  // element was over rebuild_criterion(s) after the move.
+  bool needs_rebuild(bool moved_far) const { return builds_ == 0 || stale_ || moved_far; }
+  // When an element has moved too far for the list in this box: two elements each moved by at
+  // most d approach by at most 2 d; a strained box (deform_box) changes image distances by its
+  // edges' change.
+  RebuildCriterion rebuild_criterion(const S& s) const {
+    return RebuildCriterion::in_box(p_.skin, length_build_, s.box);
   }
 
   // Folds positions into the periodic box (s.x is written), then bins and
@@ -168,6 +171,8 @@ class NeighborList {
   MotionWatch<ExecSpace> motion_watch() const {
     MotionWatch<ExecSpace> w;
     w.reference = x_build_;
+    w.skin = p_.skin;
+    for (int c = 0; c < 3; ++c) w.build_length[c] = length_build_[c];
     return w;
   }
 
@@ -480,14 +485,6 @@ class NeighborList {
   }
 
  private:
-  // Two elements each moved by at most sqrt(max2) approach by at most twice that; a strained
-  // box (deform_box) changes image distances by its edges' change.
-  bool exceeds_skin(const S& s, double max2) const {
-    double dL = 0;
-    for (int c = 0; c < 3; ++c)
-      if (s.box.periodic[c]) dL = std::max(dL, std::fabs(s.box.length[c] - length_build_[c]));
-    return 2.0 * std::sqrt(max2) + dL > p_.skin;
-  }
   NeighborParams p_;
   double length_build_[3] = {0, 0, 0};
   typename S::Vec x_build_;

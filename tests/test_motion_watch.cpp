@@ -1,8 +1,9 @@
-// The motion watch (kernels/motion_watch.hpp): each integrator's move measures how far the
-// elements have gone from the neighbour list's build positions, so that the rebuild check needs no
-// pass of its own. The measure must equal what the check measures itself (so the list is rebuilt
-// at the same steps and the run is the same bit for bit), for leapfrog, velocity Verlet and FIRE
-// alike, and must never be used once something else has moved the elements (a box strain, a restore).
+// The motion watch (kernels/motion_watch.hpp): each integrator's move checks how far the elements
+// have gone from the neighbour list's build positions and raises a flag when one is over the list's
+// criterion, so that the rebuild check needs no pass of its own. The flag must say what the check
+// would decide by measuring for itself (so the list is rebuilt at the same steps and the run is the
+// same bit for bit), for leapfrog, velocity Verlet and FIRE alike, and must never be used once
+// something else has moved the elements (a box strain, a restore).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -64,9 +65,10 @@ double host_max_displacement2(const Simulation<E>& sim) {
 
 CNTDEM_BACKEND_TEST_SUITE(MoveMeasure);
 
-// After every move the watch holds a measure for the coming step, equal to the distance computed
-// on the host from the same positions (to rounding: a device may fuse multiply-adds).
-TYPED_TEST(MoveMeasure, TheMoveMeasuresTheDisplacementSinceTheBuild) {
+// After every move the watch holds a flag for the coming step that says what the list's criterion
+// says of the largest displacement computed on the host from the same positions; every raised flag
+// is followed by a rebuild.
+TYPED_TEST(MoveMeasure, TheMoveFlagsTheDisplacementSinceTheBuild) {
   using E = TypeParam;
   for (const Move& m : every_move(400)) {
     SCOPED_TRACE(m.name);
@@ -75,16 +77,30 @@ TYPED_TEST(MoveMeasure, TheMoveMeasuresTheDisplacementSinceTheBuild) {
     Simulation<E> sim(sc, h);
     sim.begin_stage(sc.stages.front());
     double largest = 0;
+    int raised = 0, compared = 0;
     for (int k = 0; k < 400; ++k) {
       sim.step();
       const MotionWatch<E>& w = sim.vdw()->motion();
       ASSERT_EQ(w.valid_for_step, sim.step_count()) << k;
-      const double want = host_max_displacement2(sim);
-      EXPECT_NEAR(w.read(), want, 1e-12 * std::max(want, 1.0)) << k;
-      largest = std::max(largest, want);
+      const double want2 = host_max_displacement2(sim);
+      const RebuildCriterion c = sim.vdw()->neighbors().rebuild_criterion(sim.state());
+      const bool flag = w.read();
+      // (a device may fuse multiply-adds: a displacement within rounding of the skin may go either way)
+      if (std::fabs(2.0 * std::sqrt(want2) + c.dL - c.skin) > 1e-9) {
+        EXPECT_EQ(flag, c.exceeded(want2)) << k;
+        ++compared;
+      }
+      largest = std::max(largest, want2);
+      if (!flag) continue;
+      ++raised;
+      const long builds = sim.vdw()->neighbors().builds();
+      sim.step();
+      EXPECT_EQ(sim.vdw()->neighbors().builds(), builds + 1) << k;
+      ++k;
     }
-    EXPECT_GT(sim.vdw()->neighbors().builds(), 1);  // the list was rebuilt along the way: the
-    EXPECT_GT(largest, 0.01);                       // reference moved, and the elements with it
+    EXPECT_GT(raised, 1);  // the list was rebuilt along the way: the reference moved,
+    EXPECT_GT(compared, 300);
+    EXPECT_GT(largest, 0.01);  // and the elements with it
   }
 }
 

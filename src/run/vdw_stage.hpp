@@ -15,18 +15,23 @@ class VdwStage final : public ForceStage<ExecSpace> {
   VdwStage(const SystemState<ExecSpace>& s, const Scene& sc, const TubeParams& p, NeighborParams np)
       : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np), watch_(nlist_.motion_watch()), n_(s.n) {}
   std::string label() const override { return "vdw"; }
-  // The rebuild check reads the measure the last move took where it is valid for this step
-  // (kernels/motion_watch.hpp), else measures the positions itself: the same numbers either way.
+  // The rebuild check reads the flag the last move raised or not where it is valid for this step
+  // (kernels/motion_watch.hpp), else measures the positions itself: the same decision either way.
+  // Either way the flag is down for the coming move, which checks against the list's criterion
+  // (the watch keeps the list's build box for it).
   void compute(const SystemState<ExecSpace>& s, const StepContext& ctx, KernelTimers& timers) override {
     bool rebuild = false;
     timers.time("vdw::displacement_check", [&] {
-      rebuild = watch_.valid_for_step == ctx.step ? nlist_.needs_rebuild(s, watch_.read()) : nlist_.needs_rebuild(s);
+      const bool checked = watch_.valid_for_step == ctx.step;
+      rebuild = checked ? nlist_.needs_rebuild(watch_.read()) : nlist_.needs_rebuild(s);
+      if (!checked && !rebuild) watch_.lower();
     });
     if (rebuild) {
       timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
+      watch_.lower();
       build_count_(0) = nlist_.builds();
       stale_(0) = 0;
-      for (int c = 0; c < 3; ++c) build_box_(c) = nlist_.build_box_length()[c];
+      for (int c = 0; c < 3; ++c) build_box_(c) = watch_.build_length[c] = nlist_.build_box_length()[c];
     }
     pairs_->compute(s, nlist_, timers);
   }
@@ -58,6 +63,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
   }
   void after_restore(const SystemState<ExecSpace>& s) override {
     watch_.valid_for_step = -1;
+    watch_.lower();
     nlist_.set_build_count(0);  // never built yet: the next step builds it
     if (build_count_(0) == 0) return;
     typename SystemState<ExecSpace>::Vec now("cntdem::vdw::restore_positions", s.n);
@@ -67,6 +73,7 @@ class VdwStage final : public ForceStage<ExecSpace> {
     for (int c = 0; c < 3; ++c)
       if (s.box.periodic[c]) at_build.box.length[c] = build_box_(c);
     nlist_.build(at_build);
+    for (int c = 0; c < 3; ++c) watch_.build_length[c] = nlist_.build_box_length()[c];
     Kokkos::deep_copy(s.x, now);
     nlist_.set_build_count(build_count_(0));
     if (stale_(0)) nlist_.invalidate();
