@@ -50,6 +50,7 @@ class VdwNearest {
   // the fewest lanes per row a GPU gives both passes (the sweep's best at 10^7 rows)
   static constexpr int kMinLanes = 2;
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
+  using ChunkBits = Kokkos::View<unsigned char*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
 
   VdwNearest(const S& s, const Law& law)
       : law_(law),
@@ -94,7 +95,11 @@ class VdwNearest {
     // give the same bits.
     const bool direct = rows.lanes == 1 && !Rows::on_host;
     auto team_policy = rows.make(n);
-    if (!direct) team_policy = team_policy.set_scratch_size(0, Kokkos::PerThread(ChunkView::shmem_size(kChunk)));
+    // a GPU's lanes also stash the run bits (a CPU core reads them from cache as fast: 7% slower there)
+    constexpr int kBits = Rows::on_host ? 0 : kChunk;
+    if (!direct)
+      team_policy = team_policy.set_scratch_size(
+          0, Kokkos::PerThread(ChunkView::shmem_size(kChunk) + ChunkBits::shmem_size(kBits)));
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_choose", team_policy, KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
@@ -138,11 +143,12 @@ class VdwNearest {
               ++nc;
               best_k = -1;
             };
-            // the walk's step at entry k, in row order
-            auto visit = [&](const NeighborOffset k, const double r2) CNTDEM_INLINE_LAMBDA {
+            // the walk's step at entry k, in row order; continues() gives k's run bit, read only where
+            // it matters (most entries of a row are beyond the cutoff)
+            auto visit = [&](const NeighborOffset k, const double r2, const auto& continues) CNTDEM_INLINE_LAMBDA {
               const bool in_range = r2 < law.cutoff2;
               // a run: consecutive elements along one fragment, all in range; it ends before k otherwise
-              if (best_k >= 0 && !(in_range && NeighborPairInfo::continues_run(info(k)))) close_run();
+              if (best_k >= 0 && !(in_range && continues())) close_run();
               if (in_range && (best_k < 0 || r2 < best_r2)) {
                 best_k = k;
                 best_r2 = r2;
@@ -156,16 +162,37 @@ class VdwNearest {
               return dx * dx + dy * dy + dz * dz;
             };
             if (direct) {
-              for (NeighborOffset t = row; t < end; ++t) visit(entry(t), distance2(entry(t)));
+              for (NeighborOffset t = row; t < end; ++t) {
+                const NeighborOffset k = entry(t);
+                visit(k, distance2(k), [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
+              }
             } else {
               ChunkView r2c(team.thread_scratch(0), kChunk);
+              const ChunkBits runs = kBits > 0 ? ChunkBits(team.thread_scratch(0), kBits) : ChunkBits();
               for (NeighborOffset c0 = row; c0 < end; c0 += kChunk) {
                 const int len = end - c0 < kChunk ? static_cast<int>(end - c0) : kChunk;
-                Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len),
-                                     [&](const int q) CNTDEM_INLINE_LAMBDA { r2c(q) = distance2(entry(c0 + q)); });
-                Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
-                  for (int q = 0; q < len; ++q) visit(entry(c0 + q), r2c(q));
-                });
+                if constexpr (kBits == 0) {
+                  Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len),
+                                       [&](const int q) CNTDEM_INLINE_LAMBDA { r2c(q) = distance2(entry(c0 + q)); });
+                  Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
+                    for (int q = 0; q < len; ++q) {
+                      const NeighborOffset k = entry(c0 + q);
+                      visit(k, r2c(q), [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
+                    }
+                  });
+                } else {
+                  // on a GPU the lanes also read the run bits, so that the walking lane reads only
+                  // the chunk (each of its reads from memory would stall the walk)
+                  Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len), [&](const int q) CNTDEM_INLINE_LAMBDA {
+                    const NeighborOffset k = entry(c0 + q);
+                    r2c(q) = distance2(k);
+                    runs(q) = NeighborPairInfo::continues_run(info(k));
+                  });
+                  Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
+                    for (int q = 0; q < len; ++q)
+                      visit(entry(c0 + q), r2c(q), [&]() CNTDEM_INLINE_LAMBDA { return runs(q) != 0; });
+                  });
+                }
               }
             }
             Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
