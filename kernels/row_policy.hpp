@@ -45,8 +45,8 @@ struct RowPolicy {
   // at 10^6 rows or more the card is full anyway and idle lanes only cost. min_lanes: the
   // kernel's own floor. The rule reproduces what the sweep perf/row_lanes.py measured best on
   // an H200 (perf/results/gpu/row_lanes_h200_*.md): 32 lanes at 10^3 rows, 4 at 10^6, and at
-  // 10^7 2 for the nearest rule (its floor) and 4 for the multi rule (its floor: 1 or 2 lanes
-  // read its 64-byte records with too little coalescing). The environment variable CNTDEM_ROW_LANES
+  // 10^7 1 for the nearest rule (a thread walks its row directly) and 4 for the multi rule (its
+  // floor: 1 or 2 lanes read its 64-byte records with too little coalescing). CNTDEM_ROW_LANES
   // (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a new card; it changes the order of a
   // row's sums on a GPU, never on the host.
   static constexpr double kFillThreads = 4.0e6;

@@ -47,8 +47,10 @@ class VdwNearest {
   // then one lane walks them in row order (the choice is a scan along the row's runs); with one
   // lane it walks the row directly
   static constexpr int kChunk = 64;
-  // the fewest lanes per row a GPU gives both passes (the sweep's best at 10^7 rows)
-  static constexpr int kMinLanes = 2;
+  // the fewest lanes per row a GPU gives both passes: one, since a lane walks a row directly (at
+  // 10^7 rows on an H200 1 lane ran 5% faster than 2:
+  // perf/results/gpu/h200_42a8d59_vs_f16b285/row_lanes_42a8d59.md)
+  static constexpr int kMinLanes = 1;
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
   using ChunkBits = Kokkos::View<unsigned char*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
 

@@ -222,10 +222,10 @@ TYPED_TEST(NeighborListVsBruteForce, DisplacementCheckIgnoresFolding) {
 // is what makes its sums run in row order).
 TEST(RowPolicyLanes, FollowsTheRowCount) {
   using Gpu = RowPolicy<Kokkos::Serial>;     // gpu_lanes() is the same function on every backend
-  EXPECT_EQ(Gpu::gpu_lanes(1000, 2), 32);    // film 10^3: 32 lanes
-  EXPECT_EQ(Gpu::gpu_lanes(1000000, 2), 4);  // film 10^6: 4 lanes (both rules)
+  EXPECT_EQ(Gpu::gpu_lanes(1000, 1), 32);    // film 10^3: 32 lanes
+  EXPECT_EQ(Gpu::gpu_lanes(1000000, 1), 4);  // film 10^6: 4 lanes (both rules)
   EXPECT_EQ(Gpu::gpu_lanes(1000000, 4), 4);
-  EXPECT_EQ(Gpu::gpu_lanes(10000000, 2), 2);  // film 10^7: nearest 2, multi 4
+  EXPECT_EQ(Gpu::gpu_lanes(10000000, 1), 1);  // film 10^7: nearest 1 (its direct walk), multi 4
   EXPECT_EQ(Gpu::gpu_lanes(10000000, 4), 4);
   int before = 32;  // more rows never get more lanes; always a power of two up to 32
   for (int rows : {0, 1, 999, 125000, 250001, 3000000, 100000000}) {
