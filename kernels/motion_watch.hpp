@@ -5,9 +5,9 @@
 // over, raises one flag. The rebuild check then costs no kernel and no pass over the positions of
 // its own, only the read of one int (on a GPU, the per-step read-back stays; the launch goes).
 //
-// A flag, not the largest displacement: a max-reduction is slow on a GPU (Kokkos runs it on at
-// most one block per 1000-odd elements: a 10^3-element move on one multiprocessor took 16 us of
-// a 90 us step on an H200), while an unreduced move runs at the speed of the plain loop. Since
+// A flag, not the largest displacement: a max-reduction is slow on a GPU (Kokkos launches one
+// over a range with at most as many blocks as a block has threads: a 10^3-element move ran on one
+// multiprocessor, 16 us of a 90 us step on an H200), while the flag costs the plain loop. Since
 // 2 sqrt(d^2) + dL is monotone in d^2, "some element is over" and "the largest is over" are the
 // same decision, bit for bit.
 //
