@@ -9,11 +9,10 @@
 //
 // Two passes, no atomics: (1) each element sums the forces its choices put on
 // it (force h (x_j - x_i), h = -g/2 of the law) and marks the choice i -> j in
-// j's own row, at the reverse entry of the pair (NeighborPairInfo), with its
-// factor h beside the mark; (2) each element adds its own sum and, in one pass
-// over its row, the reactions -h (x_i - x_j) of the marked neighbours -- d
-// recomputed from the positions by the same operations as at the choice, so the
-// same bits -- and clears the marks. Sums
+// j's own row, at the reverse entry of the pair (NeighborPairInfo); (2) each
+// element adds its own sum and, in one pass over its row, the reactions of the
+// marked neighbours -- d and h recomputed from the positions by the same
+// operations as at the choice, so the same bits -- and clears the marks. Sums
 // run in a fixed order (choice order, then row order), so results are identical
 // for every thread count; a GPU's lanes split a row's sum (kernels/row_policy.hpp),
 // which changes its rounding only.
@@ -67,14 +66,10 @@ class VdwNearest {
   // Pass 1: choose pairs, evaluate the law, mark each choice in the chosen element's row.
   void choose(const S& s, const NeighborList<ExecSpace>& nl) {
     if (!nl.has_pair_info()) throw std::logic_error("vdW nearest rule: the neighbour list carries no pair info");
-    // One mark and one factor per list entry, the marks all zero between steps (the gather clears
-    // what the choice set); a new allocation of the list's rows gets new, zeroed marks. A factor
-    // is read only where its mark is set.
-    if (mark_.extent(0) != nl.neighbors().extent(0)) {
+    // One mark per list entry, all zero between steps (the gather clears what the choice set);
+    // a new allocation of the list's rows gets new, zeroed marks.
+    if (mark_.extent(0) != nl.neighbors().extent(0))
       mark_ = Kokkos::View<unsigned char*, mem>("cntdem::vdw::chosen_by", nl.neighbors().extent(0));
-      factor_ = Kokkos::View<double*, mem>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "cntdem::vdw::chosen_h"),
-                                           nl.neighbors().extent(0));
-    }
     choose_kernel(s, nl);
   }
 
@@ -88,7 +83,6 @@ class VdwNearest {
     auto own = own_force_;
     auto energy = energy_;
     auto mark = mark_;
-    auto factor = factor_;
     auto vir = virial_;
     const bool want_virial = virial_.extent(0) > 0;
     const Law law = law_;
@@ -147,11 +141,7 @@ class VdwNearest {
                   for (int b = 0; b < 3; ++b) w[3 * a + b] -= h * d[a] * d[b];
               }
               const int back = NeighborPairInfo::reverse_position(info(best_k));
-              if (back != NeighborPairInfo::no_reverse()) {
-                const NeighborOffset r = offsets(j) + back;
-                mark(r) = 1;
-                factor(r) = h;
-              }
+              if (back != NeighborPairInfo::no_reverse()) mark(offsets(j) + back) = 1;
               ++nc;
               best_k = -1;
             };
@@ -233,9 +223,9 @@ class VdwNearest {
   Tensor3 virial() const { return sum_virial_rows<ExecSpace>(virial_, "cntdem::vdw::virial_sum"); }
 
   // Pass 2: force(i) += own choices + reactions from the neighbours that chose i (in row
-  // order), clearing their marks for the next step. The reaction's factor h is the one the
-  // chooser stored beside its mark, and d = x_i - x_j the chooser's own displacement, so the
-  // same bits as at the choice (one slot per list entry: no limit on choices per element).
+  // order), clearing their marks for the next step. The reaction's factor h is the law's at
+  // the chooser's r^2, recomputed: d = x_i - x_j is the chooser's own displacement, so the
+  // same bits as at the choice (no table of factors, no limit on choices per element).
   void gather(const S& s, const NeighborList<ExecSpace>& nl) const {
     auto x = s.x;
     auto f = s.force;
@@ -243,7 +233,7 @@ class VdwNearest {
     auto nb = nl.neighbors();
     auto own = own_force_;
     auto mark = mark_;
-    auto factor = factor_;
+    const Law law = law_;
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
@@ -266,7 +256,9 @@ class VdwNearest {
                   const int j = nb(k);
                   double dx = xi - x(j, 0), dy = yi - x(j, 1), dz = zi - x(j, 2);
                   if (wraps) box.minimum_image(dx, dy, dz);
-                  const double h = factor(k);
+                  double V, g;
+                  law.pair(dx * dx + dy * dy + dz * dz, V, g);
+                  const double h = -0.5 * g;
                   acc.x -= h * dx;
                   acc.y -= h * dy;
                   acc.z -= h * dz;
@@ -301,7 +293,6 @@ class VdwNearest {
   Kokkos::View<double*, mem> energy_;
   Kokkos::View<double* [9], mem> virial_;   // per element, when the stress is wanted
   Kokkos::View<unsigned char*, mem> mark_;  // per list entry: 1 where the neighbour chose this element
-  Kokkos::View<double*, mem> factor_;       // per list entry, where marked: the chooser's h
 };
 
 }  // namespace cntdem
