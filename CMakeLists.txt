@@ -28,6 +28,24 @@ if("CUDA" IN_LIST Kokkos_DEVICES)
 else()
   set(CNTDEM_HAS_CUDA OFF)
 endif()
+# Host code tuned for this machine's CPU (-march=native: its vector units and instructions), since
+# scripts/build.sh compiles on the machine that runs. Off (-DCNTDEM_NATIVE=OFF) for a binary that
+# must run on other CPUs, and always off in the CUDA build, whose package runs on the GPU machine's
+# CPU. Without contraction into fused multiply-adds and without the superword vectorizer (which
+# moved the ring's last bits here), the tuned build gives the same results, bit for bit, as the
+# portable one; run.json says which ran ("program": "cpu_tuning").
+option(CNTDEM_NATIVE "Tune the host code for this machine's CPU" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-march=native" CNTDEM_COMPILER_HAS_MARCH_NATIVE)
+if(CNTDEM_NATIVE AND NOT CNTDEM_HAS_CUDA AND CNTDEM_COMPILER_HAS_MARCH_NATIVE)
+  set(CNTDEM_CPU_TUNING 1)
+  add_compile_options(-march=native -ffp-contract=off -fno-tree-slp-vectorize)
+  message(STATUS "cntdem host code: tuned for this CPU (-march=native)")
+else()
+  set(CNTDEM_CPU_TUNING 0)
+  message(STATUS "cntdem host code: portable")
+endif()
+
 function(cntdem_host_only)
   if(CNTDEM_HAS_CUDA)
     set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS --host-only)
@@ -124,7 +142,7 @@ target_link_libraries(cntdem_core PUBLIC cntdem_scene cntdem_params cntdem_io Ko
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 add_dependencies(cntdem_core cntdem_git_hash)
 target_compile_definitions(cntdem_core PUBLIC
-  CNTDEM_VERSION="${PROJECT_VERSION}"
+  CNTDEM_VERSION="${PROJECT_VERSION}" CNTDEM_NATIVE_CPU=${CNTDEM_CPU_TUNING}
   CNTDEM_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools" CNTDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(cntdem_core PRIVATE -Wall -Wextra)
 

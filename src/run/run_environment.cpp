@@ -12,6 +12,10 @@ namespace cntdem {
 const char* build_git_hash();  // generated at build time (cmake/git_hash.cmake)
 std::string git_hash() { return build_git_hash(); }
 std::string program_version() { return CNTDEM_VERSION; }
+#ifndef CNTDEM_NATIVE_CPU
+#define CNTDEM_NATIVE_CPU 0
+#endif
+std::string cpu_tuning() { return CNTDEM_NATIVE_CPU ? "native" : "portable"; }
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;

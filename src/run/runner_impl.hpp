@@ -243,7 +243,8 @@ nlohmann::json run_on(const Scene& scene, const RunOptions& opts, const std::str
   if (opts.fault.armed()) sim.inject_fault(opts.fault);
 
   nlohmann::json rec;
-  rec["program"] = {{"name", "cntdem"}, {"version", program_version()}, {"git_hash", git_hash()}};
+  rec["program"] = {
+      {"name", "cntdem"}, {"version", program_version()}, {"git_hash", git_hash()}, {"cpu_tuning", cpu_tuning()}};
   rec["started"] = now_iso8601();
   rec["scene"] = {{"name", scene.name}, {"source", scene.source}};
   rec["backend"] = backend;
