@@ -28,7 +28,8 @@ inline ActionKind group_action_kind(ActionType t) {
     case ActionType::AngularVelocity: return ActionKind::AngularVelocity;
     case ActionType::Force: return ActionKind::Force;
     case ActionType::Moment: return ActionKind::Moment;
-    case ActionType::BendLoop: break;  // a drive of its own (kernels/bend_loop_drive.hpp)
+    case ActionType::BendLoop: break;   // a drive of its own (kernels/bend_loop_drive.hpp)
+    case ActionType::DeformBox: break;  // moves the box, not a group (Simulation::deform_box)
   }
   throw std::logic_error("group_action_kind: not a group action");
 }

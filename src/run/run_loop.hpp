@@ -74,7 +74,7 @@ class RunObserver {
   // A regular check, with the thermo at this step.
   virtual void check(const Simulation<ExecSpace>&, const Thermo&, const LoopCheck&) {}
   // A checkpoint is due: the last good state and what had been written then.
-  virtual void checkpoint(const io::CheckpointData&, const RunBookmark&, const nlohmann::json& stages) {}
+  virtual void checkpoint(const io::CheckpointData&, const RunBookmark&, const nlohmann::json& /*stages*/) {}
   // An event an effect reported during the step (a bond that broke).
   virtual void note(const std::string&) {}
   // The final state's thermo (not at an interruption: its last check has it).
