@@ -35,8 +35,10 @@ endif()
 # moved the ring's last bits here), the tuned build gives the same results, bit for bit, as the
 # portable one; run.json says which ran ("program": "cpu_tuning").
 option(CNTDEM_NATIVE "Tune the host code for this machine's CPU" ON)
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag("-march=native" CNTDEM_COMPILER_HAS_MARCH_NATIVE)
+if(CNTDEM_NATIVE AND NOT CNTDEM_HAS_CUDA)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native" CNTDEM_COMPILER_HAS_MARCH_NATIVE)
+endif()
 if(CNTDEM_NATIVE AND NOT CNTDEM_HAS_CUDA AND CNTDEM_COMPILER_HAS_MARCH_NATIVE)
   set(CNTDEM_CPU_TUNING 1)
   add_compile_options(-march=native -ffp-contract=off -fno-tree-slp-vectorize)
