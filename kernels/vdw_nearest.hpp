@@ -90,11 +90,11 @@ class VdwNearest {
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
     const Rows rows = Rows::for_rows(n, kMinLanes);
-    // With one lane on a GPU (only where CNTDEM_ROW_LANES=1 forces it; 1 lane ran out of shared
-    // memory before this) the thread walks its row directly: a chunk in scratch would only cost
-    // shared memory. With more lanes they fill a chunk of distances for the walking lane. A CPU core keeps the chunks:
-    // its distance loop runs ahead of the walk's branches (the direct walk measured 4% slower on the film), and both
-    // give the same bits.
+    // With one lane on a GPU (about 4e6 rows or more, or CNTDEM_ROW_LANES=1) the thread walks its
+    // row directly: a chunk in scratch would only cost shared memory. With more lanes they fill a
+    // chunk of distances for the walking lane. A CPU core keeps the chunks: its distance loop runs
+    // ahead of the walk's branches (the direct walk measured 4% slower on the film), and both give
+    // the same bits.
     const bool direct = rows.lanes == 1 && !Rows::on_host;
     auto team_policy = rows.make(n);
     // a GPU's lanes also stash the run bits (a CPU core reads them from cache as fast: 7% slower there)
