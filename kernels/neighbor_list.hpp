@@ -115,7 +115,10 @@ class NeighborList {
         sorted_("cntdem::nlist::sorted", s.n),
         candidate_("cntdem::nlist::cell_candidates", s.n),
         offsets_("cntdem::nlist::offsets", s.n + 1),
-        row_count_("cntdem::nlist::row_count", s.n) {}
+        row_count_("cntdem::nlist::row_count", s.n) {
+    watch_.reference = x_build_;
+    watch_.skin = p_.skin;
+  }
 
   // Displacement since the build through minimum_image: folding at a build
   // moves coordinates by a box edge, which is not motion.
@@ -151,7 +154,8 @@ class NeighborList {
     build_cells(s);
     build_rows(s);
     Kokkos::deep_copy(x_build_, s.x);
-    for (int c = 0; c < 3; ++c) length_build_[c] = s.box.length[c];
+    for (int c = 0; c < 3; ++c) length_build_[c] = watch_.build_length[c] = s.box.length[c];
+    watch_.lower();  // the new list's moves start from here
     ++builds_;
     stale_ = false;
   }
@@ -167,14 +171,10 @@ class NeighborList {
   const double* build_box_length() const { return length_build_; }
   void set_build_count(long n) { builds_ = n; }
 
-  // A watch on the motion since the last build, for the integrator to measure.
-  MotionWatch<ExecSpace> motion_watch() const {
-    MotionWatch<ExecSpace> w;
-    w.reference = x_build_;
-    w.skin = p_.skin;
-    for (int c = 0; c < 3; ++c) w.build_length[c] = length_build_[c];
-    return w;
-  }
+  // The watch on the motion since the last build, for the integrator to measure; each build
+  // gives it the build's box and lowers its flag.
+  MotionWatch<ExecSpace>& motion_watch() { return watch_; }
+  const MotionWatch<ExecSpace>& motion_watch() const { return watch_; }
 
   const Kokkos::View<NeighborOffset*, mem>& offsets() const { return offsets_; }
   const Kokkos::View<int*, mem>& neighbors() const { return neighbors_; }
@@ -488,6 +488,7 @@ class NeighborList {
   NeighborParams p_;
   double length_build_[3] = {0, 0, 0};
   typename S::Vec x_build_;
+  MotionWatch<ExecSpace> watch_;  // reference: x_build_'s handle (set in the constructor)
   Kokkos::View<int*, mem> cell_of_, sorted_, cell_start_, cell_fill_;
   Kokkos::View<CellCandidate*, mem> candidate_;  // per cell-order slot, the candidate's copy
   Kokkos::View<NeighborOffset*, mem> offsets_;

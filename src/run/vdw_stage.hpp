@@ -13,25 +13,25 @@ class VdwStage final : public ForceStage<ExecSpace> {
   // The pair rule and contact law come from the scene's [vdw] table (see run/vdw_stage.hpp);
   // the rule may widen the neighbour list's reach before the list is made.
   VdwStage(const SystemState<ExecSpace>& s, const Scene& sc, const TubeParams& p, NeighborParams np)
-      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np), watch_(nlist_.motion_watch()), n_(s.n) {}
+      : pairs_(make_vdw_pairs(s, sc, p, np)), nlist_(s, np), n_(s.n) {}
   std::string label() const override { return "vdw"; }
   // The rebuild check reads the flag the last move raised or not where it is valid for this step
   // (kernels/motion_watch.hpp), else measures the positions itself: the same decision either way.
-  // Either way the flag is down for the coming move, which checks against the list's criterion
-  // (the watch keeps the list's build box for it).
+  // Either way the flag is down for the coming move (a build lowers it), which checks against the
+  // list's criterion.
   void compute(const SystemState<ExecSpace>& s, const StepContext& ctx, KernelTimers& timers) override {
     bool rebuild = false;
     timers.time("vdw::displacement_check", [&] {
-      const bool checked = watch_.valid_for_step == ctx.step;
-      rebuild = checked ? nlist_.needs_rebuild(watch_.read()) : nlist_.needs_rebuild(s);
-      if (!checked && !rebuild) watch_.lower();
+      const MotionWatch<ExecSpace>& watch = nlist_.motion_watch();
+      const bool checked = watch.valid_for_step == ctx.step;
+      rebuild = checked ? nlist_.needs_rebuild(watch.read()) : nlist_.needs_rebuild(s);
+      if (!checked && !rebuild) watch.lower();
     });
     if (rebuild) {
       timers.time("vdw::neighbor_build", [&] { nlist_.build(s); });
-      watch_.lower();
       build_count_(0) = nlist_.builds();
       stale_(0) = 0;
-      for (int c = 0; c < 3; ++c) build_box_(c) = watch_.build_length[c] = nlist_.build_box_length()[c];
+      for (int c = 0; c < 3; ++c) build_box_(c) = nlist_.build_box_length()[c];
     }
     pairs_->compute(s, nlist_, timers);
   }
@@ -62,8 +62,8 @@ class VdwStage final : public ForceStage<ExecSpace> {
     stale_(0) = 1;
   }
   void after_restore(const SystemState<ExecSpace>& s) override {
-    watch_.valid_for_step = -1;
-    watch_.lower();
+    nlist_.motion_watch().valid_for_step = -1;
+    nlist_.motion_watch().lower();
     nlist_.set_build_count(0);  // never built yet: the next step builds it
     if (build_count_(0) == 0) return;
     typename SystemState<ExecSpace>::Vec now("cntdem::vdw::restore_positions", s.n);
@@ -73,20 +73,18 @@ class VdwStage final : public ForceStage<ExecSpace> {
     for (int c = 0; c < 3; ++c)
       if (s.box.periodic[c]) at_build.box.length[c] = build_box_(c);
     nlist_.build(at_build);
-    for (int c = 0; c < 3; ++c) watch_.build_length[c] = nlist_.build_box_length()[c];
     Kokkos::deep_copy(s.x, now);
     nlist_.set_build_count(build_count_(0));
     if (stale_(0)) nlist_.invalidate();
   }
-  MotionWatch<ExecSpace>* motion_watch() override { return &watch_; }
-  const MotionWatch<ExecSpace>& motion() const { return watch_; }
+  MotionWatch<ExecSpace>* motion_watch() override { return &nlist_.motion_watch(); }
+  const MotionWatch<ExecSpace>& motion() const { return nlist_.motion_watch(); }
   const NeighborList<ExecSpace>& neighbors() const { return nlist_; }
   Kokkos::View<int*, DeviceOf<ExecSpace>> contact_count() const { return pairs_->contact_count(); }
 
  private:
   std::unique_ptr<VdwPairs<ExecSpace>> pairs_;  // built first: it sets the list's reach
   NeighborList<ExecSpace> nlist_;
-  MotionWatch<ExecSpace> watch_;  // measured by the move from the list's build positions
   Kokkos::View<long*, Kokkos::HostSpace> build_count_{"cntdem::vdw::build_count",
                                                       1};                  // mirrors nlist_.builds(), for checkpoints
   Kokkos::View<long*, Kokkos::HostSpace> stale_{"cntdem::vdw::stale", 1};  // an invalidation awaits the rebuild
