@@ -12,7 +12,9 @@
 // j's own row, at the reverse entry of the pair (NeighborPairInfo); (2) each
 // element adds its own sum and, in one pass over its row, the reactions of the
 // marked neighbours -- d and h recomputed from the positions by the same
-// operations as at the choice, so the same bits -- and clears the marks. Sums
+// operations as at the choice, so the same bits -- and clears the marks (on a
+// GPU the chooser stores h beside its mark, so the gather reads it instead of
+// evaluating the law again; the same bits either way). Sums
 // run in a fixed order (choice order, then row order), so results are identical
 // for every thread count; a GPU's lanes split a row's sum (kernels/row_policy.hpp),
 // which changes its rounding only.
@@ -53,6 +55,11 @@ class VdwNearest {
   static constexpr int kMinLanes = 1;
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
   using ChunkBits = Kokkos::View<unsigned char*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
+  // A GPU stores each choice's factor h beside its mark (8 bytes per list entry), so the gather
+  // does not evaluate the law again: there a thread's law is long serial arithmetic (ncu at 10^7
+  // rows: a gather that evaluates the law 4.5 ms, one that reads a table of factors 2.2 ms). A CPU
+  // core evaluates it faster than it takes the scattered writes (3.7% slower step on the film).
+  static constexpr bool kStoreFactor = !Rows::on_host;
 
   VdwNearest(const S& s, const Law& law)
       : law_(law),
@@ -68,8 +75,15 @@ class VdwNearest {
     if (!nl.has_pair_info()) throw std::logic_error("vdW nearest rule: the neighbour list carries no pair info");
     // One mark per list entry, all zero between steps (the gather clears what the choice set);
     // a new allocation of the list's rows gets new, zeroed marks.
-    if (mark_.extent(0) != nl.neighbors().extent(0))
+    // A factor is read only where its mark is set, so it needs no initial value.
+    if (mark_.extent(0) != nl.neighbors().extent(0)) {
       mark_ = Kokkos::View<unsigned char*, mem>("cntdem::vdw::chosen_by", nl.neighbors().extent(0));
+      if constexpr (kStoreFactor) {
+        factor_ = Kokkos::View<double*, mem>();  // free the old one first
+        factor_ = Kokkos::View<double*, mem>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "cntdem::vdw::chosen_h"),
+                                             nl.neighbors().extent(0));
+      }
+    }
     choose_kernel(s, nl);
   }
 
@@ -83,6 +97,7 @@ class VdwNearest {
     auto own = own_force_;
     auto energy = energy_;
     auto mark = mark_;
+    auto factor = factor_;
     auto vir = virial_;
     const bool want_virial = virial_.extent(0) > 0;
     const Law law = law_;
@@ -113,6 +128,10 @@ class VdwNearest {
           double w[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // the choices' virial, -h d (x) d
           NeighborOffset best_k = -1;                 // the current run's nearest entry
           double best_r2 = 0;
+          // the direct walk keeps the nearest's j and d = x_j - x_i (the chunked walk computes them
+          // again: its lanes do not keep them)
+          int best_j = 0;
+          double best_dx = 0, best_dy = 0, best_dz = 0;
           const NeighborOffset row = offsets(i), end = offsets(i + 1);
           // from a run's start: a closed loop's run may wrap round the row's ends (its id seam)
           const NeighborOffset k0 = row < end && NeighborPairInfo::continues_run(info(row))
@@ -125,9 +144,13 @@ class VdwNearest {
             // closes the current run: its nearest element becomes a choice; d = x_j - x_i by the
             // same operations as in the distance pass, so the same bits
             auto close_run = [&]() CNTDEM_INLINE_LAMBDA {
-              const int j = nb(best_k);
-              double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
-              image.minimum_image(dx, dy, dz);
+              int j = best_j;
+              double dx = best_dx, dy = best_dy, dz = best_dz;
+              if (!direct) {
+                j = nb(best_k);
+                dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+                image.minimum_image(dx, dy, dz);
+              }
               double V, g;
               law.pair(best_r2, V, g);
               const double h = -0.5 * g;
@@ -141,7 +164,11 @@ class VdwNearest {
                   for (int b = 0; b < 3; ++b) w[3 * a + b] -= h * d[a] * d[b];
               }
               const int back = NeighborPairInfo::reverse_position(info(best_k));
-              if (back != NeighborPairInfo::no_reverse()) mark(offsets(j) + back) = 1;
+              if (back != NeighborPairInfo::no_reverse()) {
+                const NeighborOffset r = offsets(j) + back;
+                mark(r) = 1;
+                if constexpr (kStoreFactor) factor(r) = h;
+              }
               ++nc;
               best_k = -1;
             };
@@ -156,7 +183,7 @@ class VdwNearest {
                 best_r2 = r2;
               }
             };
-            // d = x_j - x_i, the same operations in both ways, so the same bits
+            // d = x_j - x_i, the same operations in every pass, so the same bits
             auto distance2 = [&](const NeighborOffset k) CNTDEM_INLINE_LAMBDA {
               const int j = nb(k);
               double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
@@ -166,7 +193,17 @@ class VdwNearest {
             if (direct) {
               for (NeighborOffset t = row; t < end; ++t) {
                 const NeighborOffset k = entry(t);
-                visit(k, distance2(k), [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
+                const int j = nb(k);
+                double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+                image.minimum_image(dx, dy, dz);
+                visit(k, dx * dx + dy * dy + dz * dz,
+                      [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
+                if (best_k == k) {  // k is the run's nearest so far
+                  best_j = j;
+                  best_dx = dx;
+                  best_dy = dy;
+                  best_dz = dz;
+                }
               }
             } else {
               ChunkView r2c(team.thread_scratch(0), kChunk);
@@ -224,8 +261,9 @@ class VdwNearest {
 
   // Pass 2: force(i) += own choices + reactions from the neighbours that chose i (in row
   // order), clearing their marks for the next step. The reaction's factor h is the law's at
-  // the chooser's r^2, recomputed: d = x_i - x_j is the chooser's own displacement, so the
-  // same bits as at the choice (no table of factors, no limit on choices per element).
+  // the chooser's r^2, recomputed on the host, read from the chooser's stored factor on a GPU;
+  // d = x_i - x_j is the chooser's own displacement, so the same bits as at the choice either
+  // way (one slot per list entry: no limit on choices per element).
   void gather(const S& s, const NeighborList<ExecSpace>& nl) const {
     auto x = s.x;
     auto f = s.force;
@@ -233,6 +271,7 @@ class VdwNearest {
     auto nb = nl.neighbors();
     auto own = own_force_;
     auto mark = mark_;
+    auto factor = factor_;
     const Law law = law_;
     const BoxImage box(s.box);
     const ImageFreeRegion image_free = nl.image_free_region(s);
@@ -256,9 +295,14 @@ class VdwNearest {
                   const int j = nb(k);
                   double dx = xi - x(j, 0), dy = yi - x(j, 1), dz = zi - x(j, 2);
                   if (wraps) box.minimum_image(dx, dy, dz);
-                  double V, g;
-                  law.pair(dx * dx + dy * dy + dz * dz, V, g);
-                  const double h = -0.5 * g;
+                  double h;
+                  if constexpr (kStoreFactor) {
+                    h = factor(k);
+                  } else {
+                    double V, g;
+                    law.pair(dx * dx + dy * dy + dz * dz, V, g);
+                    h = -0.5 * g;
+                  }
                   acc.x -= h * dx;
                   acc.y -= h * dy;
                   acc.z -= h * dz;
@@ -293,6 +337,7 @@ class VdwNearest {
   Kokkos::View<double*, mem> energy_;
   Kokkos::View<double* [9], mem> virial_;   // per element, when the stress is wanted
   Kokkos::View<unsigned char*, mem> mark_;  // per list entry: 1 where the neighbour chose this element
+  Kokkos::View<double*, mem> factor_;       // per list entry, where marked, on a GPU: the chooser's h
 };
 
 }  // namespace cntdem
