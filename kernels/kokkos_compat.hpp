@@ -33,3 +33,19 @@ using Kokkos::Experimental::sin;
 using Kokkos::Experimental::sqrt;
 #endif
 }  // namespace cntdem::math
+
+namespace cntdem {
+// Memory that both the host and ExecSpace's kernels reach directly, for a flag a kernel raises
+// and the host reads every step: on a GPU pinned host memory, so that the read costs a fence and
+// no copy (a device-to-host copy of one int is a second round trip); on the host its own memory.
+template <class ExecSpace>
+struct HostVisibleSpace {
+  using type = typename ExecSpace::memory_space;
+};
+#ifdef KOKKOS_ENABLE_CUDA
+template <>
+struct HostVisibleSpace<Kokkos::Cuda> {
+  using type = Kokkos::CudaHostPinnedSpace;
+};
+#endif
+}  // namespace cntdem

@@ -3,7 +3,8 @@
 // to be rebuilt. The integrator's move writes every position anyway, so it can decide this as it
 // goes: each element compares its own displacement with the list's criterion and, only if it is
 // over, raises one flag. The rebuild check then costs no kernel and no pass over the positions of
-// its own, only the read of one int (on a GPU, the per-step read-back stays; the launch goes).
+// its own, only the read of one int (on a GPU the per-step wait for the move stays; the launch
+// goes, and the flag lives in pinned host memory, so the read is no copy).
 //
 // A flag, not the largest displacement: a max-reduction is slow on a GPU (Kokkos launches one
 // over a range with at most as many blocks as a block has threads: a 10^3-element move ran on one
@@ -16,6 +17,7 @@
 // something other than a checking move writes positions (a box strain, a restore, a fault
 // injected for a test). Where it is -1 the check measures the positions itself and lowers the
 // flag, so a stale flag is never used; a rebuild lowers it too.
+#include "kokkos_compat.hpp"
 #include "periodic_box.hpp"
 #include "system_state.hpp"
 
@@ -57,17 +59,19 @@ struct MotionWatch {
   Vec reference;                       // the positions measured from (the list's build positions)
   double skin = 0;                     // the list's skin, A
   double build_length[3] = {0, 0, 0};  // the box's edges at the list's build (kept by the list's owner)
-  // 1 once a checked move found an element over the criterion
-  Kokkos::View<int, DeviceOf<ExecSpace>> moved_far{"cntdem::motion_watch::moved_far"};
+  // 1 once a checked move found an element over the criterion; in memory the host reads directly
+  Kokkos::View<int, typename HostVisibleSpace<ExecSpace>::type> moved_far{"cntdem::motion_watch::moved_far"};
   long valid_for_step = -1;  // -1: the flag is not valid
 
-  // The flag, read back to the host (waits for the move that wrote it).
+  // The flag, as the last move left it (waits for that move).
   bool read() const {
-    int f = 0;
-    Kokkos::deep_copy(f, moved_far);
-    return f != 0;
+    ExecSpace().fence();
+    return moved_far() != 0;
   }
-  void lower() const { Kokkos::deep_copy(moved_far, 0); }
+  void lower() const {
+    ExecSpace().fence();  // no move still running may raise it afterwards
+    moved_far() = 0;
+  }
 };
 
 // Runs a move's per-element body over every element; given a watch, the same kernel then checks
