@@ -167,7 +167,7 @@ class VdwNearest {
               if (back != NeighborPairInfo::no_reverse()) {
                 const NeighborOffset r = offsets(j) + back;
                 mark(r) = 1;
-                if constexpr (kStoreFactor) factor(r) = h;
+                if (kStoreFactor) factor(r) = h;  // (plain if: nvcc refuses a first capture under if constexpr)
               }
               ++nc;
               best_k = -1;
@@ -296,7 +296,7 @@ class VdwNearest {
                   double dx = xi - x(j, 0), dy = yi - x(j, 1), dz = zi - x(j, 2);
                   if (wraps) box.minimum_image(dx, dy, dz);
                   double h;
-                  if constexpr (kStoreFactor) {
+                  if (kStoreFactor) {
                     h = factor(k);
                   } else {
                     double V, g;
