@@ -37,7 +37,11 @@ struct NoImage {
   KOKKOS_INLINE_FUNCTION void minimum_image(double&, double&, double&) const {}
 };
 
-template <class ExecSpace, class Law = VdwEq1>
+// LaneStash: how several lanes share a row's walk. On a GPU (the default there) the lanes do all of
+// an entry's reads and its law, so that the walking lane reads only shared memory; on the host
+// (where lanes = 1) the walk reads the list itself. Both give the same choices and bits; the
+// tests run the stash on the host too.
+template <class ExecSpace, class Law = VdwEq1, bool LaneStash = !RowPolicy<ExecSpace>::on_host>
 class VdwNearest {
  public:
   using S = SystemState<ExecSpace>;
@@ -47,14 +51,22 @@ class VdwNearest {
   using member = typename Rows::member;
   // with several lanes, pass 1 reads a row in chunks: the lanes compute the chunk's distances,
   // then one lane walks them in row order (the choice is a scan along the row's runs); with one
-  // lane it walks the row directly
+  // lane on a GPU it walks the row directly
   static constexpr int kChunk = 64;
+  // the stash's chunk: this many entries per lane (shared memory per block: 128 lanes x 2 x 57 B)
+  static constexpr int kStashPerLane = 2;
   // the fewest lanes per row a GPU gives both passes: one, since a lane walks a row directly (at
   // 10^7 rows on an H200 1 lane ran 5% faster than 2:
   // perf/results/gpu/h200_42a8d59_vs_f16b285/row_lanes_42a8d59.md)
   static constexpr int kMinLanes = 1;
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
   using ChunkBits = Kokkos::View<unsigned char*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
+  // the stash, per entry of a chunk: r^2, h, V, d (one column each: consecutive lanes write
+  // consecutive words), the mark's position in the chosen element's row (-1: none) and the run bit
+  using StashReals =
+      Kokkos::View<double* [6], Kokkos::LayoutLeft, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
+  using StashOffsets = Kokkos::View<NeighborOffset*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
+  enum StashColumn { kR2 = 0, kH, kV, kDx, kDy, kDz };
   // A GPU stores each choice's factor h beside its mark (8 bytes per list entry), so the gather
   // does not evaluate the law again: there a thread's law is long serial arithmetic (ncu at 10^7
   // rows: a gather that evaluates the law 4.5 ms, one that reads a table of factors 2.2 ms). A CPU
@@ -105,18 +117,25 @@ class VdwNearest {
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
     const Rows rows = Rows::for_rows(n, kMinLanes);
-    // With one lane on a GPU (about 4e6 rows or more, or CNTDEM_ROW_LANES=1) the thread walks its
-    // row directly: a chunk in scratch would only cost shared memory. With more lanes they fill a
-    // chunk of distances for the walking lane. A CPU core keeps the chunks: its distance loop runs
-    // ahead of the walk's branches (the direct walk measured 4% slower on the film), and both give
-    // the same bits.
-    const bool direct = rows.lanes == 1 && !Rows::on_host;
+    // Three walks, the same choices and bits. With one lane on a GPU (about 4e6 rows or more, or
+    // CNTDEM_ROW_LANES=1) the thread walks its row directly: a chunk in scratch would only cost
+    // shared memory. With more lanes on a GPU they stash, for each entry of a chunk, its distance,
+    // run bit, law and mark position, so the walking lane reads nothing from memory (each of its
+    // reads stalled the serial walk: at 10^3 rows the choice was the step's longest kernel). A CPU
+    // core fills a chunk of distances only: its distance loop runs ahead of the walk's branches
+    // (the direct walk measured 4% slower on the film), and the law is cheaper evaluated for the
+    // choices alone. On the host `direct` and `stashed` are constants, so its kernel keeps no
+    // trace of the GPU's walks.
+    const bool direct = !Rows::on_host && rows.lanes == 1;
+    const bool stashed = LaneStash && !direct;
+    const int stash_chunk = rows.lanes * kStashPerLane;
     auto team_policy = rows.make(n);
-    // a GPU's lanes also stash the run bits (a CPU core reads them from cache as fast: 7% slower there)
-    constexpr int kBits = Rows::on_host ? 0 : kChunk;
-    if (!direct)
+    if (stashed)
       team_policy = team_policy.set_scratch_size(
-          0, Kokkos::PerThread(ChunkView::shmem_size(kChunk) + ChunkBits::shmem_size(kBits)));
+          0, Kokkos::PerThread(StashReals::shmem_size(stash_chunk) + StashOffsets::shmem_size(stash_chunk) +
+                               ChunkBits::shmem_size(stash_chunk)));
+    else if (!direct)
+      team_policy = team_policy.set_scratch_size(0, Kokkos::PerThread(ChunkView::shmem_size(kChunk)));
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_choose", team_policy, KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
@@ -128,10 +147,11 @@ class VdwNearest {
           double w[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // the choices' virial, -h d (x) d
           NeighborOffset best_k = -1;                 // the current run's nearest entry
           double best_r2 = 0;
-          // the direct walk keeps the nearest's j and d = x_j - x_i (the chunked walk computes them
-          // again: its lanes do not keep them)
+          // the direct and the stashed walks keep the nearest's j and d = x_j - x_i (the host's
+          // chunked walk computes them again), the stashed one also its h, V and mark position
           int best_j = 0;
-          double best_dx = 0, best_dy = 0, best_dz = 0;
+          double best_dx = 0, best_dy = 0, best_dz = 0, best_h = 0, best_V = 0;
+          NeighborOffset best_pos = -1;
           const NeighborOffset row = offsets(i), end = offsets(i + 1);
           // from a run's start: a closed loop's run may wrap round the row's ends (its id seam)
           const NeighborOffset k0 = row < end && NeighborPairInfo::continues_run(info(row))
@@ -146,14 +166,17 @@ class VdwNearest {
             auto close_run = [&]() CNTDEM_INLINE_LAMBDA {
               int j = best_j;
               double dx = best_dx, dy = best_dy, dz = best_dz;
-              if (!direct) {
+              if (!direct && !stashed) {
                 j = nb(best_k);
                 dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
                 image.minimum_image(dx, dy, dz);
               }
-              double V, g;
-              law.pair(best_r2, V, g);
-              const double h = -0.5 * g;
+              double V = best_V, h = best_h;
+              if (!stashed) {
+                double g;
+                law.pair(best_r2, V, g);
+                h = -0.5 * g;
+              }
               fx += h * dx;
               fy += h * dy;
               fz += h * dz;
@@ -163,9 +186,12 @@ class VdwNearest {
                 for (int a = 0; a < 3; ++a)
                   for (int b = 0; b < 3; ++b) w[3 * a + b] -= h * d[a] * d[b];
               }
-              const int back = NeighborPairInfo::reverse_position(info(best_k));
-              if (back != NeighborPairInfo::no_reverse()) {
-                const NeighborOffset r = offsets(j) + back;
+              NeighborOffset r = best_pos;
+              if (!stashed) {
+                const int back = NeighborPairInfo::reverse_position(info(best_k));
+                r = back != NeighborPairInfo::no_reverse() ? offsets(j) + back : -1;
+              }
+              if (r >= 0) {
                 mark(r) = 1;
                 if (kStoreFactor) factor(r) = h;  // (plain if: nvcc refuses a first capture under if constexpr)
               }
@@ -205,33 +231,59 @@ class VdwNearest {
                   best_dz = dz;
                 }
               }
+            } else if (stashed) {
+              const StashReals st(team.thread_scratch(0), stash_chunk);
+              const StashOffsets pos(team.thread_scratch(0), stash_chunk);
+              const ChunkBits runs(team.thread_scratch(0), stash_chunk);
+              for (NeighborOffset c0 = row; c0 < end; c0 += stash_chunk) {
+                const int len = end - c0 < stash_chunk ? static_cast<int>(end - c0) : stash_chunk;
+                Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len), [&](const int q) CNTDEM_INLINE_LAMBDA {
+                  const NeighborOffset k = entry(c0 + q);
+                  const int j = nb(k);
+                  double dx = x(j, 0) - xi, dy = x(j, 1) - yi, dz = x(j, 2) - zi;
+                  image.minimum_image(dx, dy, dz);
+                  const double r2 = dx * dx + dy * dy + dz * dz;
+                  st(q, kR2) = r2;
+                  runs(q) = NeighborPairInfo::continues_run(info(k));
+                  if (r2 < law.cutoff2) {  // a candidate: all a choice of it needs
+                    double V, g;
+                    law.pair(r2, V, g);
+                    st(q, kH) = -0.5 * g;
+                    st(q, kV) = V;
+                    st(q, kDx) = dx;
+                    st(q, kDy) = dy;
+                    st(q, kDz) = dz;
+                    const int back = NeighborPairInfo::reverse_position(info(k));
+                    pos(q) = back != NeighborPairInfo::no_reverse() ? offsets(j) + back : -1;
+                  }
+                });
+                Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
+                  for (int q = 0; q < len; ++q) {
+                    const NeighborOffset k = entry(c0 + q);
+                    visit(k, st(q, kR2), [&]() CNTDEM_INLINE_LAMBDA { return runs(q) != 0; });
+                    if (best_k == k) {  // k is the run's nearest so far: keep what closing it needs
+                      best_dx = st(q, kDx);
+                      best_dy = st(q, kDy);
+                      best_dz = st(q, kDz);
+                      best_h = st(q, kH);
+                      best_V = st(q, kV);
+                      best_pos = pos(q);
+                    }
+                  }
+                });
+              }
             } else {
               ChunkView r2c(team.thread_scratch(0), kChunk);
-              const ChunkBits runs = kBits > 0 ? ChunkBits(team.thread_scratch(0), kBits) : ChunkBits();
               for (NeighborOffset c0 = row; c0 < end; c0 += kChunk) {
                 const int len = end - c0 < kChunk ? static_cast<int>(end - c0) : kChunk;
-                if constexpr (kBits == 0) {
-                  Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len),
-                                       [&](const int q) CNTDEM_INLINE_LAMBDA { r2c(q) = distance2(entry(c0 + q)); });
-                  Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
-                    for (int q = 0; q < len; ++q) {
-                      const NeighborOffset k = entry(c0 + q);
-                      visit(k, r2c(q), [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
-                    }
-                  });
-                } else {
-                  // on a GPU the lanes also read the run bits, so that the walking lane reads only
-                  // the chunk (each of its reads from memory would stall the walk)
-                  Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len), [&](const int q) CNTDEM_INLINE_LAMBDA {
+                Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len),
+                                     [&](const int q) CNTDEM_INLINE_LAMBDA { r2c(q) = distance2(entry(c0 + q)); });
+                Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
+                  for (int q = 0; q < len; ++q) {
                     const NeighborOffset k = entry(c0 + q);
-                    r2c(q) = distance2(k);
-                    runs(q) = NeighborPairInfo::continues_run(info(k));
-                  });
-                  Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
-                    for (int q = 0; q < len; ++q)
-                      visit(entry(c0 + q), r2c(q), [&]() CNTDEM_INLINE_LAMBDA { return runs(q) != 0; });
-                  });
-                }
+                    visit(k, r2c(q), [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
+                  }
+                });
               }
             }
             Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {

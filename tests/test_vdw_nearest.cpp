@@ -9,6 +9,9 @@
 #include "backend_harness.hpp"
 #include "params/tube_params.hpp"
 #include "scene_fixtures.hpp"
+#include "run/vdw_laws.hpp"
+#include "run/vdw_stage.hpp"
+#include "vdw_nearest.hpp"
 
 using namespace cntdem;
 
@@ -188,4 +191,73 @@ TYPED_TEST(VdwNearestRule, PeriodicFilmMatchesTheDefinition) {
 // A dense hexagonal bundle: up to 18 choices per element, beyond the first table's 8 slots.
 TYPED_TEST(VdwNearestRule, DenseBundleMatchesTheDefinition) {
   expect_matches_host_definition<TypeParam>(generated_vdw_scene("bundle", 1000, 25), 9);
+}
+
+namespace {
+
+// The rule's passes with LaneStash on and off, on one state and list: the same choices, the same
+// energy, the same virial and the same forces (bit for bit on the host, where the walk order and
+// the operations are the same; on a GPU the stashed law may be contracted differently, so to
+// round-off there). The host's lanes = 1 gives the stash 2 entries per chunk, so most runs cross
+// a chunk's end, where the walk must keep its nearest's data.
+struct NearestPass {
+  std::vector<double> force, virial;
+  std::vector<int> choices;
+  double energy = 0;
+};
+
+template <class E, bool Stash>
+NearestPass nearest_pass(const Simulation<E>& sim, const VdwEq1& law) {
+  SystemState<E> s = sim.state();
+  s.force = typename SystemState<E>::Vec("test::force", s.n);  // the gather adds here, not to sim's
+  const NeighborList<E>& nl = sim.vdw()->neighbors();
+  VdwNearest<E, VdwEq1, Stash> rule(s, law);
+  rule.enable_virial(s.n);
+  rule.choose(s, nl);
+  rule.gather(s, nl);
+  NearestPass out;
+  auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.force);
+  auto c = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), rule.choice_count());
+  for (int i = 0; i < s.n; ++i) {
+    for (int k = 0; k < 3; ++k) out.force.push_back(f(i, k));
+    out.choices.push_back(c(i));
+  }
+  const Tensor3 w = rule.virial();
+  out.virial.assign(w.v, w.v + 9);
+  out.energy = rule.energy();
+  return out;
+}
+
+template <class E>
+void expect_stash_walk_agrees(const std::string& text) {
+  const Scene sc = parse_paper_scene(text, "test");
+  const HostSystem h = build_system(sc);
+  Simulation<E> sim(sc, h);
+  sim.compute_forces();  // builds the list
+  const VdwEq1 law = make_vdw_law(h.types.at(0), sc.vdw.core_switch_D);
+  const auto plain = nearest_pass<E, false>(sim, law);
+  const auto stash = nearest_pass<E, true>(sim, law);
+  const bool host = RowPolicy<E>::on_host;
+  double fmax = 0;
+  for (double v : plain.force) fmax = std::max(fmax, std::fabs(v));
+  ASSERT_GT(fmax, 1e-3);
+  EXPECT_EQ(plain.choices, stash.choices);
+  for (std::size_t k = 0; k < plain.force.size(); ++k) {
+    if (host)
+      ASSERT_EQ(plain.force[k], stash.force[k]) << "element " << k / 3;
+    else
+      ASSERT_NEAR(plain.force[k], stash.force[k], 1e-12 * fmax) << "element " << k / 3;
+  }
+  EXPECT_NEAR(plain.energy, stash.energy, (host ? 0.0 : 1e-12) * std::fabs(plain.energy));
+  for (int k = 0; k < 9; ++k)
+    EXPECT_NEAR(plain.virial[k], stash.virial[k], (host ? 0.0 : 1e-12) * (std::fabs(plain.virial[k]) + 1e-300));
+}
+
+}  // namespace
+
+// The GPU's stashed walk (lanes read and evaluate, one lane walks shared memory) against the
+// host's walk, on a periodic film and on a dense bundle.
+TYPED_TEST(VdwNearestRule, StashedWalkMatchesThePlainWalk) {
+  expect_stash_walk_agrees<TypeParam>(generated_vdw_scene("film", 3000, 50));
+  expect_stash_walk_agrees<TypeParam>(generated_vdw_scene("bundle", 1000, 25));
 }
