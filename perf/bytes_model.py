@@ -6,13 +6,15 @@ Counts follow the Views each kernel touches (kernels/*.hpp). Symbols:
   b  = bonds per element (~1 for long tubes)
   m  = neighbour-list entries per element (full list, both directions)
   c  = vdW choices per element (nearest rule: ~ one per adjacent tube run)
+On a GPU (gpu=True) the nearest rule's chooser also writes the factor h of each choice beside its
+mark, and the gather reads it instead of evaluating the law again (kernels/vdw_nearest.hpp).
 A kernel label that is not modelled here is reported as such, never guessed.
 Each line of the table below gives the derivation of its count."""
 
 D, I, L = 8, 4, 8  # bytes of a double, an int and a list offset (int64)
 
 
-def per_element(label, b, m, c):
+def per_element(label, b, m, c, gpu=False):
     """Bytes per element-step of the timer label, or None when not modelled."""
     model = {
         # f, t written
@@ -27,12 +29,13 @@ def per_element(label, b, m, c):
         # max |x - x_build|: two position arrays read
         "vdw::displacement_check": 2 * 3 * D,
         # x read once per element, offsets 2 int64, row of m neighbour ints and m pair-info ints,
-        # a mark byte written per choice (in the chosen element's row), choice count I, own force
-        # 3D, energy D (neighbours' positions through the cache)
-        "vdw::nearest_choose": 3 * D + 2 * L + 2 * m * I + c + I + 3 * D + D,
+        # a mark byte written per choice (in the chosen element's row; on a GPU its factor D too),
+        # choice count I, own force 3D, energy D (neighbours' positions through the cache)
+        "vdw::nearest_choose": 3 * D + 2 * L + 2 * m * I + c + (c * D if gpu else 0) + I + 3 * D + D,
         # x and own force read, offsets 2 int64, row of m mark bytes read and c cleared, a
-        # neighbour int per mark, f read + written (the reaction's factor is recomputed)
-        "vdw::nearest_gather": 3 * D + 3 * D + 2 * L + m + c + c * I + 2 * 3 * D,
+        # neighbour int per mark, f read + written (the reaction's factor recomputed on a CPU,
+        # read on a GPU)
+        "vdw::nearest_gather": 3 * D + 3 * D + 2 * L + m + c + c * I + (c * D if gpu else 0) + 2 * 3 * D,
         # multi rule: x read, chain ends 2I, tube and index 2I, the 64-byte line record and the
         # link written (neighbours' positions through the cache)
         "vdw::multi_tangents": 3 * D + 4 * I + 64 + I,
@@ -41,9 +44,11 @@ def per_element(label, b, m, c):
         "vdw::multi_pairs": 64 + I + 2 * L + m * I + 2 * 3 * D + 3 * D + D + I,
         # link I, chain ends 2I, own dE/dtau 3D, f read + written (neighbours' dE/dtau through the cache)
         "vdw::multi_tangent_ends": 3 * I + 3 * D + 2 * 3 * D,
-        # force, torque, mass, inertia, mask read; v, omega, x (3D each) and q (4D) read + written
-        "integrate::leapfrog_damped": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D),
-        "integrate::leapfrog": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D),
+        # force, torque, mass, inertia, mask read; v, omega, x (3D each) and q (4D) read + written;
+        # with a neighbour list, its build positions 3D read (the move checks the displacement there,
+        # motion_watch.hpp)
+        "integrate::leapfrog_damped": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D) + 3 * D,
+        "integrate::leapfrog": 6 * D + 2 * D + I + 2 * (9 * D + 4 * D) + 3 * D,
     }
     return model.get(label)
 
@@ -63,7 +68,7 @@ def bandwidth_table(rec, copy_bandwidth_gbs=None):
     n, steps = rec["elements"], max(rec["steps"], 1)
     rows, tot_bytes, tot_time, unmodelled = [], 0.0, 0.0, []
     for label, k in rec.get("kernels", {}).items():
-        per = per_element(label, b, m, c)
+        per = per_element(label, b, m, c, gpu=rec.get("backend") == "cuda")
         if per is None:
             unmodelled.append(label)
             continue
