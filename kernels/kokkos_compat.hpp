@@ -3,6 +3,8 @@
 // the device math functions moved from Kokkos::Experimental to Kokkos.
 #include <Kokkos_Core.hpp>
 
+#include <cstdint>
+
 // Forces a helper lambda inline in host code (GCC, Clang). A pair loop's helper that the
 // compiler keeps out of line holds the accumulators it captures by reference in memory, not in
 // registers (measured: the nearest rule's run closer, 17% of a film step). Empty for nvcc.
@@ -35,6 +37,17 @@ using Kokkos::Experimental::sqrt;
 }  // namespace cntdem::math
 
 namespace cntdem {
+// The index of the lowest set bit of a non-zero word (host code).
+inline int lowest_set_bit(const std::uint64_t w) {
+#if defined(__GNUC__)
+  return __builtin_ctzll(w);
+#else
+  int b = 0;
+  while (!((w >> b) & 1u)) ++b;
+  return b;
+#endif
+}
+
 // Memory that both the host and ExecSpace's kernels reach directly, for a flag a kernel raises
 // and the host reads every step: on a GPU pinned host memory, so that the read costs a fence and
 // no copy (a device-to-host copy of one int is a second round trip); on the host its own memory.

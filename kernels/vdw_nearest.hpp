@@ -27,6 +27,8 @@
 #include "vdw_law.hpp"
 #include "virial.hpp"
 
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -329,6 +331,10 @@ class VdwNearest {
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
     const Rows rows = Rows::for_rows(n, kMinLanes);
+    if constexpr (Rows::on_host) {
+      gather_on_host(s, nl);
+      return;
+    }
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_gather", rows.make(n), KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
@@ -369,6 +375,60 @@ class VdwNearest {
             f(i, 2) += sum.z;
           });
         });
+  }
+
+  // The host's pass 2: the same sums in the same order, but the row's marks are read eight at a
+  // time and only the set ones visited (a branch per entry mispredicted on most rows: the film's
+  // step 3% faster, the same bits). A plain lambda: host code only.
+  void gather_on_host(const S& s, const NeighborList<ExecSpace>& nl) const {
+    auto x = s.x;
+    auto f = s.force;
+    auto offsets = nl.offsets();
+    auto nb = nl.neighbors();
+    auto own = own_force_;
+    unsigned char* const marks = mark_.data();
+    const Law law = law_;
+    const BoxImage box(s.box);
+    const ImageFreeRegion image_free = nl.image_free_region(s);
+    Kokkos::parallel_for("cntdem::vdw::nearest_gather", policy(0, s.n), [=](const int i) {
+      const double xi = x(i, 0), yi = x(i, 1), zi = x(i, 2);
+      const bool wraps = !image_free.contains(xi, yi, zi);
+      double fx = own(i, 0), fy = own(i, 1), fz = own(i, 2);
+      // neighbour j chose i: minus the force h (x_i - x_j) it took
+      auto react = [&](const NeighborOffset k) CNTDEM_INLINE_LAMBDA {
+        const int j = nb(k);
+        double dx = xi - x(j, 0), dy = yi - x(j, 1), dz = zi - x(j, 2);
+        if (wraps) box.minimum_image(dx, dy, dz);
+        double V, g;
+        law.pair(dx * dx + dy * dy + dz * dz, V, g);
+        const double h = -0.5 * g;
+        fx -= h * dx;
+        fy -= h * dy;
+        fz -= h * dz;
+      };
+      const NeighborOffset end = offsets(i + 1);
+      NeighborOffset k = offsets(i);
+      // a mark is 0 or 1, so each set byte of a word has one bit; lowest bit first is row order
+      // on a little-endian host
+#if defined(__BYTE_ORDER__)
+      static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the marks' word order assumes a little-endian host");
+#endif
+      for (; k + 8 <= end; k += 8) {
+        std::uint64_t word;
+        std::memcpy(&word, marks + k, 8);
+        if (!word) continue;
+        for (; word; word &= word - 1) react(k + (lowest_set_bit(word) >> 3));
+        std::memset(marks + k, 0, 8);
+      }
+      for (; k < end; ++k)
+        if (marks[k]) {
+          react(k);
+          marks[k] = 0;
+        }
+      f(i, 0) += fx;
+      f(i, 1) += fy;
+      f(i, 2) += fz;
+    });
   }
 
   double energy() const {
