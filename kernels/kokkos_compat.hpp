@@ -37,9 +37,11 @@ using Kokkos::Experimental::sqrt;
 }  // namespace cntdem::math
 
 namespace cntdem {
-// The index of the lowest set bit of a non-zero word (host code).
-inline int lowest_set_bit(const std::uint64_t w) {
-#if defined(__GNUC__)
+// The index of the lowest set bit of a non-zero word.
+KOKKOS_INLINE_FUNCTION int lowest_set_bit(const std::uint64_t w) {
+#if defined(__CUDA_ARCH__)
+  return __ffsll(static_cast<long long>(w)) - 1;
+#elif defined(__GNUC__)
   return __builtin_ctzll(w);
 #else
   int b = 0;

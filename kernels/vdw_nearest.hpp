@@ -55,6 +55,7 @@ class VdwNearest {
   // then one lane walks them in row order (the choice is a scan along the row's runs); with one
   // lane on a GPU it walks the row directly
   static constexpr int kChunk = 64;
+  static_assert(kChunk <= 64, "the host walk keeps a chunk's in-range entries as the bits of one word");
   // the stash's chunk: this many entries per lane (shared memory per block: 128 lanes x 2 x 57 B)
   static constexpr int kStashPerLane = 2;
   // the fewest lanes per row a GPU gives both passes: one, since a lane walks a row directly (at
@@ -276,14 +277,25 @@ class VdwNearest {
               }
             } else {
               ChunkView r2c(team.thread_scratch(0), kChunk);
+              NeighborOffset last_in = row - 2;  // the walk position of the last in-range entry
               for (NeighborOffset c0 = row; c0 < end; c0 += kChunk) {
                 const int len = end - c0 < kChunk ? static_cast<int>(end - c0) : kChunk;
                 Kokkos::parallel_for(Kokkos::ThreadVectorRange(team, len),
                                      [&](const int q) CNTDEM_INLINE_LAMBDA { r2c(q) = distance2(entry(c0 + q)); });
                 Kokkos::single(Kokkos::PerThread(team), [&]() CNTDEM_INLINE_LAMBDA {
-                  for (int q = 0; q < len; ++q) {
-                    const NeighborOffset k = entry(c0 + q);
-                    visit(k, r2c(q), [&]() CNTDEM_INLINE_LAMBDA { return NeighborPairInfo::continues_run(info(k)); });
+                  // the walk visits the in-range entries only (a bit each, found without a branch per
+                  // entry); an entry out of range between two of them ends the run, as in visit()
+                  std::uint64_t in = 0;
+                  for (int q = 0; q < len; ++q) in |= static_cast<std::uint64_t>(r2c(q) < law.cutoff2) << q;
+                  for (; in; in &= in - 1) {
+                    const int q = lowest_set_bit(in);
+                    const NeighborOffset t = c0 + q, k = entry(t);
+                    if (best_k >= 0 && (t != last_in + 1 || !NeighborPairInfo::continues_run(info(k)))) close_run();
+                    if (best_k < 0 || r2c(q) < best_r2) {
+                      best_k = k;
+                      best_r2 = r2c(q);
+                    }
+                    last_in = t;
                   }
                 });
               }
