@@ -331,6 +331,10 @@ class VdwNearest {
   // d = x_i - x_j is the chooser's own displacement, so the same bits as at the choice either
   // way (one slot per list entry: no limit on choices per element).
   void gather(const S& s, const NeighborList<ExecSpace>& nl) const {
+    if constexpr (Rows::on_host) {
+      gather_on_host(s, nl);
+      return;
+    }
     auto x = s.x;
     auto f = s.force;
     auto offsets = nl.offsets();
@@ -343,10 +347,6 @@ class VdwNearest {
     const ImageFreeRegion image_free = nl.image_free_region(s);
     const int n = s.n;
     const Rows rows = Rows::for_rows(n, kMinLanes);
-    if constexpr (Rows::on_host) {
-      gather_on_host(s, nl);
-      return;
-    }
     Kokkos::parallel_for(
         "cntdem::vdw::nearest_gather", rows.make(n), KOKKOS_LAMBDA(const member& team) {
           const int i = Rows::row(team);
