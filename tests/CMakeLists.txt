@@ -33,6 +33,15 @@ foreach(name vdw_law bond_law neighbor_list topology periodic vdw_nearest vdw_mo
   add_dependencies(kokkos_tests test_${name})
 endforeach()
 
+# With one lane per neighbour row: on a GPU the pair rules' range kernels (the nearest rule's
+# direct walk), which the tests' small systems never get from the lane rule; on the host the same
+# runs as above.
+foreach(name vdw_nearest backend_parity)
+  add_test(NAME ${name}_one_lane COMMAND test_${name} --gtest_filter=-*OpenMP*)
+  set_tests_properties(${name}_one_lane PROPERTIES SKIP_RETURN_CODE 77
+                       ENVIRONMENT "CNTDEM_ROW_LANES=1;OMP_WAIT_POLICY=passive")
+endforeach()
+
 # The command line as a user meets it.
 add_test(NAME cli_params_reproduces_tables COMMAND cntdem params)
 set_tests_properties(cli_params_reproduces_tables PROPERTIES
