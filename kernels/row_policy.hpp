@@ -40,28 +40,27 @@ struct RowPolicy {
   int lanes = 1;          // vector lanes per row (a power of two, at most 32)
   int rows_per_team = 1;  // team threads
 
-  // Lanes for this many rows: enough threads to fill a large card (about kFillThreads), so a
+  // Lanes for this many rows: enough threads (lanes x rows) to reach about fill_threads, so a
   // small system spreads each row over up to 32 lanes and a large one walks its rows with few:
-  // at 10^6 rows or more the card is full anyway and idle lanes only cost. min_lanes: the
-  // kernel's own floor. The rule reproduces what the sweep perf/row_lanes.py measured best on
-  // an H200 (perf/results/gpu/row_lanes_h200_*.md): 32 lanes at 10^3 rows, 4 at 10^6, and at
-  // 10^7 1 for the nearest rule (a thread walks its row directly) and 4 for the multi rule (its
-  // floor: 1 or 2 lanes read its 64-byte records with too little coalescing). CNTDEM_ROW_LANES
-  // (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a new card; it changes the order of a
-  // row's sums on a GPU, never on the host.
+  // past that, idle lanes only cost. min_lanes: the kernel's own floor. Each pair rule passes
+  // the fill its sweep (perf/row_lanes.py on an H200) measured best: the multi rule the default
+  // here (32 lanes at 10^3 rows, 4 at 10^6, its floor of 4 at 10^7: 1 or 2 lanes read its 64-byte
+  // records with too little coalescing); the nearest rule its own (VdwNearest::kFillThreads).
+  // CNTDEM_ROW_LANES (1, 2, 4, 8, 16 or 32) overrides it, for tuning on a new card; it changes
+  // the order of a row's sums on a GPU, never on the host.
   static constexpr double kFillThreads = 4.0e6;
-  static RowPolicy for_rows(const int rows, const int min_lanes = 1) {
+  static RowPolicy for_rows(const int rows, const int min_lanes = 1, const double fill_threads = kFillThreads) {
     RowPolicy p;
     if (on_host) return p;
     static const int forced = row_lanes_from_environment();
-    p.lanes = forced > 0 ? forced : gpu_lanes(rows, min_lanes);
+    p.lanes = forced > 0 ? forced : gpu_lanes(rows, min_lanes, fill_threads);
     p.rows_per_team = kBlockLanes / p.lanes;
     return p;
   }
   // The lanes a GPU gets for this many rows (a power of two from min_lanes to 32).
-  static int gpu_lanes(const int rows, const int min_lanes) {
+  static int gpu_lanes(const int rows, const int min_lanes, const double fill_threads = kFillThreads) {
     int l = 1;
-    while (l < 32 && (l * 2) * static_cast<double>(rows) <= kFillThreads) l *= 2;
+    while (l < 32 && (l * 2) * static_cast<double>(rows) <= fill_threads) l *= 2;
     return l < min_lanes ? min_lanes : l;
   }
   policy_type make(const int rows) const {

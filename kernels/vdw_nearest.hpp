@@ -44,9 +44,13 @@ class VdwNearest {
   using Choose = NearestChoose<ExecSpace, Law, LaneStash>;
   using Gather = NearestGather<ExecSpace, Law>;
   static constexpr bool kStoreFactor = Choose::kStoreFactor;
-  // the fewest lanes per row a GPU gives both passes: one, since a lane walks a row directly (at
-  // 10^7 rows on an H200 1 lane ran 5% faster than 2:
-  // perf/results/gpu/h200_42a8d59_vs_f16b285/row_lanes_42a8d59.md)
+  // The lanes per row a GPU gives both passes: about 1.6e5 threads' worth, at least one (a lane
+  // then walks its row directly, in a range kernel). On an H200 that is 32 lanes up to 5000 rows,
+  // 4 at 3e4 and 1 from 1e5 on: the best of the sweep (or within 1%) at each size measured, but
+  // 1e4 rows, which get 16 (32 ran 6% faster than 8 there). The one-lane kernel ran the film 1.6x
+  // faster than 32 lanes at 1e5 rows and 1.5x faster than 4 at 1e6
+  // (perf/results/gpu/h200_9942bcc_vs_f16b285/row_lanes_9942bcc.md).
+  static constexpr double kFillThreads = 1.6e5;
   static constexpr int kMinLanes = 1;
 
   VdwNearest(const S& s, const Law& law)
@@ -88,7 +92,7 @@ class VdwNearest {
     c.box = BoxImage(s.box);
     c.image_free = nl.image_free_region(s);
     c.n = s.n;
-    const Rows rows = Rows::for_rows(s.n, kMinLanes);
+    const Rows rows = Rows::for_rows(s.n, kMinLanes, kFillThreads);
     c.stash_chunk = rows.lanes * Choose::kStashPerLane;
     c.run(rows);
   }
@@ -113,7 +117,7 @@ class VdwNearest {
     g.box = BoxImage(s.box);
     g.image_free = nl.image_free_region(s);
     g.n = s.n;
-    g.run(Rows::for_rows(s.n, kMinLanes));
+    g.run(Rows::for_rows(s.n, kMinLanes, kFillThreads));
   }
 
   double energy() const {

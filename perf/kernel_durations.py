@@ -25,7 +25,8 @@ from speed_targets import PRESET_KEYS  # noqa: E402
 # the functor, and so the function that launched it. Readable names, first match wins.
 NAMES = [("leapfrog_step", "integrate::leapfrog"), ("velocity_verlet", "integrate::velocity_verlet"),
          ("gather_bond_loads", "bonds::gather"), ("BondForces", "bonds::parallel_bond"),
-         ("choose_kernel", "vdw::nearest_choose"), ("VdwNearest", "vdw::nearest_gather"),
+         ("NearestChoose", "vdw::nearest_choose"), ("NearestGather", "vdw::nearest_gather"),
+         ("VdwNearest", "vdw::nearest_energy"),
          ("VdwMulti", "vdw::multi_pairs"), ("max_displacement", "vdw::displacement_check"),
          ("NeighborList", "vdw::neighbor_build"), ("wrap_positions", "vdw::neighbor_build"),
          ("clear_forces", "clear_forces"), ("StabilityGuard", "observe::stability_guard")]

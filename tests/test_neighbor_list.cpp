@@ -14,6 +14,7 @@
 #include "backend_harness.hpp"
 #include "neighbor_list.hpp"
 #include "row_policy.hpp"
+#include "vdw_nearest.hpp"
 
 using namespace cntdem;
 
@@ -217,16 +218,23 @@ TYPED_TEST(NeighborListVsBruteForce, DisplacementCheckIgnoresFolding) {
   EXPECT_TRUE(nl.needs_rebuild(s));
 }
 
-// The lanes per row a GPU gets: the rule must keep the configurations the lane sweep measured best
-// on an H200 (perf/results/gpu/row_lanes_h200_*.md), and the host always walks a row alone (which
-// is what makes its sums run in row order).
+// The lanes per row a GPU gets: the rule must keep the configurations the lane sweeps measured best
+// on an H200 (perf/results/gpu/row_lanes_h200_*.md, h200_9942bcc_vs_f16b285/row_lanes_9942bcc.md),
+// and the host always walks a row alone (which is what makes its sums run in row order).
 TEST(RowPolicyLanes, FollowsTheRowCount) {
-  using Gpu = RowPolicy<Kokkos::Serial>;     // gpu_lanes() is the same function on every backend
-  EXPECT_EQ(Gpu::gpu_lanes(1000, 1), 32);    // film 10^3: 32 lanes
-  EXPECT_EQ(Gpu::gpu_lanes(1000000, 1), 4);  // film 10^6: 4 lanes (both rules)
+  using Gpu = RowPolicy<Kokkos::Serial>;  // gpu_lanes() is the same function on every backend
+  // the multi rule (floor 4, the default fill): 32 lanes at 10^3 rows, 4 at 10^6 and 10^7
+  EXPECT_EQ(Gpu::gpu_lanes(1000, 4), 32);
   EXPECT_EQ(Gpu::gpu_lanes(1000000, 4), 4);
-  EXPECT_EQ(Gpu::gpu_lanes(10000000, 1), 1);  // film 10^7: nearest 1 (its direct walk), multi 4
   EXPECT_EQ(Gpu::gpu_lanes(10000000, 4), 4);
+  // the nearest rule (floor 1, its own fill): 32 at 10^3 and 3000 rows, 4 at 3e4, 1 from 10^5 on
+  const double fill = VdwNearest<Kokkos::Serial>::kFillThreads;
+  EXPECT_EQ(Gpu::gpu_lanes(1000, 1, fill), 32);
+  EXPECT_EQ(Gpu::gpu_lanes(3000, 1, fill), 32);
+  EXPECT_EQ(Gpu::gpu_lanes(30000, 1, fill), 4);
+  EXPECT_EQ(Gpu::gpu_lanes(100000, 1, fill), 1);
+  EXPECT_EQ(Gpu::gpu_lanes(1000000, 1, fill), 1);
+  EXPECT_EQ(Gpu::gpu_lanes(10000000, 1, fill), 1);
   int before = 32;  // more rows never get more lanes; always a power of two up to 32
   for (int rows : {0, 1, 999, 125000, 250001, 3000000, 100000000}) {
     const int l = Gpu::gpu_lanes(rows, 1);
