@@ -76,22 +76,12 @@ class VdwNearest {
                                              nl.neighbors().extent(0));
       }
     }
-    Choose c;
-    c.x = s.x;
-    c.offsets = nl.offsets();
-    c.nb = nl.neighbors();
+    Choose c = bind<Choose>(s, nl);
     c.info = nl.pair_info();
     c.n_choice = n_choice_;
-    c.own = own_force_;
     c.energy = energy_;
-    c.mark = mark_;
-    c.factor = factor_;
     c.vir = virial_;
     c.want_virial = virial_.extent(0) > 0;
-    c.law = law_;
-    c.box = BoxImage(s.box);
-    c.image_free = nl.image_free_region(s);
-    c.n = s.n;
     const Rows rows = Rows::for_rows(s.n, kMinLanes, kFillThreads);
     c.stash_chunk = rows.lanes * Choose::kStashPerLane;
     c.run(rows);
@@ -105,18 +95,8 @@ class VdwNearest {
   // Pass 2: force(i) += own choices + reactions from the neighbours that chose i (in row
   // order), clearing their marks for the next step (vdw_nearest_gather.hpp).
   void gather(const S& s, const NeighborList<ExecSpace>& nl) const {
-    Gather g;
-    g.x = s.x;
+    Gather g = bind<Gather>(s, nl);
     g.f = s.force;
-    g.offsets = nl.offsets();
-    g.nb = nl.neighbors();
-    g.own = own_force_;
-    g.mark = mark_;
-    g.factor = factor_;
-    g.law = law_;
-    g.box = BoxImage(s.box);
-    g.image_free = nl.image_free_region(s);
-    g.n = s.n;
     g.run(Rows::for_rows(s.n, kMinLanes, kFillThreads));
   }
 
@@ -132,6 +112,23 @@ class VdwNearest {
   const Kokkos::View<int*, mem>& contact_count() const { return n_choice_; }
 
  private:
+  // A pass's functor with what both passes read: positions, list, own sums, marks, factors, law, box.
+  template <class Pass>
+  Pass bind(const S& s, const NeighborList<ExecSpace>& nl) const {
+    Pass p;
+    p.x = s.x;
+    p.offsets = nl.offsets();
+    p.nb = nl.neighbors();
+    p.own = own_force_;
+    p.mark = mark_;
+    p.factor = factor_;
+    p.law = law_;
+    p.box = BoxImage(s.box);
+    p.image_free = nl.image_free_region(s);
+    p.n = s.n;
+    return p;
+  }
+
   Law law_;
   Kokkos::View<int*, mem> n_choice_;
   Kokkos::View<double* [3], mem> own_force_;  // per element: the sum of its choices' forces, in choice order
