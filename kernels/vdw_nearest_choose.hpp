@@ -30,6 +30,14 @@ struct NoImage {
   KOKKOS_INLINE_FUNCTION void minimum_image(double&, double&, double&) const {}
 };
 
+// Whether pass 1 stores each choice's factor h beside its mark for pass 2 to read: on a GPU (8
+// bytes per list entry), so the gather does not evaluate the law again; there a thread's law is
+// long serial arithmetic (ncu at 10^7 rows: a gather that evaluates the law 4.5 ms, one that reads
+// a table of factors 2.2 ms). A CPU core evaluates it faster than it takes the scattered writes
+// (the step on the film 3.7%, and again 2.5%, slower).
+template <class ExecSpace>
+inline constexpr bool kNearestStoresFactor = !RowPolicy<ExecSpace>::on_host;
+
 template <class ExecSpace, class Law, bool LaneStash>
 struct NearestChoose {
   using S = SystemState<ExecSpace>;
@@ -43,11 +51,7 @@ struct NearestChoose {
   static_assert(kChunk <= 64, "the host walk keeps a chunk's in-range entries as the bits of one word");
   // the stash's chunk: this many entries per lane (shared memory per block: 128 lanes x 2 x 57 B)
   static constexpr int kStashPerLane = 2;
-  // A GPU stores each choice's factor h beside its mark (8 bytes per list entry), so the gather
-  // does not evaluate the law again: there a thread's law is long serial arithmetic (ncu at 10^7
-  // rows: a gather that evaluates the law 4.5 ms, one that reads a table of factors 2.2 ms). A CPU
-  // core evaluates it faster than it takes the scattered writes (3.7% slower step on the film).
-  static constexpr bool kStoreFactor = !Rows::on_host;
+  static constexpr bool kStoreFactor = kNearestStoresFactor<ExecSpace>;
 
   using ChunkView = Kokkos::View<double*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
   using ChunkBits = Kokkos::View<unsigned char*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
@@ -93,7 +97,6 @@ struct NearestChoose {
   // Row i and its walk order: from a run's start, since a closed loop's run may wrap round the
   // row's ends (its id seam).
   struct Row {
-    int i = 0;
     double xi = 0, yi = 0, zi = 0;
     NeighborOffset row = 0, end = 0, k0 = 0;
     KOKKOS_INLINE_FUNCTION NeighborOffset entry(const NeighborOffset t) const {
@@ -121,7 +124,6 @@ struct NearestChoose {
 
   KOKKOS_INLINE_FUNCTION Row row_of(const int i) const {
     Row r;
-    r.i = i;
     r.xi = x(i, 0), r.yi = x(i, 1), r.zi = x(i, 2);
     r.row = offsets(i), r.end = offsets(i + 1);
     r.k0 = r.row < r.end && NeighborPairInfo::continues_run(info(r.row))

@@ -12,6 +12,7 @@
 #include "periodic_box.hpp"
 #include "row_policy.hpp"
 #include "system_state.hpp"
+#include "vdw_nearest_choose.hpp"
 #include "vec3.hpp"
 
 #include <cstdint>
@@ -25,8 +26,8 @@ struct NearestGather {
   using mem = typename S::mem_space;
   using Rows = RowPolicy<ExecSpace>;
   using member = typename Rows::member;
-  struct Direct {};  // the range kernel's tag
-  static constexpr bool kStoreFactor = !Rows::on_host;
+  struct Direct {};                                                      // the range kernel's tag
+  static constexpr bool kStoreFactor = kNearestStoresFactor<ExecSpace>;  // what pass 1 wrote
 
   typename S::Vec x, f;
   Kokkos::View<NeighborOffset*, mem> offsets;
